@@ -16,7 +16,7 @@ starts at the first tangent point on circle 1, preceded by an optional straight 
 the first segment's heading (outside the tunnel mouth: room for the arm before its tip enters).
 At the last corner the arc turns until the path heads along `tunnel.exit_heading`, followed by an
 optional straight `lead_out`. The folding paths of step 5 (from an initial pose into the mouth)
-are not built here; the straight lead-in stands in for them.
+are built in `workbench.planning.folding` and joined to this path with `join_paths`.
 
 Limits the digest leaves implicit, checked here because they involve r: a crossing tangent
 needs adjacent centres more than 2r apart (the digest's "more than l" is not enough when
@@ -26,6 +26,7 @@ checked against every wall segment exactly (`piece_segment_distance`), so a path
 corridor (a wrong exit heading, a lead-out into a wall) is an input error, not a silent result.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -176,6 +177,32 @@ class TangentArcPath:
     def curvature(self, s) -> np.ndarray:
         """Signed curvature [1/m]: 0 on segments, ±1/r on arcs (+ = turning left)."""
         return self._evaluate(s, "curvature")
+
+
+def join_paths(paths: list[TangentArcPath]) -> TangentArcPath:
+    """One path of `paths` end to end, arc length running on from 0 (e.g. a folding path of
+    step 5 followed by the tunnel's own path).
+
+    Each path must start where the previous one ends, with its heading, so the joined path stays
+    C¹; a mismatch is a bug in the caller (ValueError), not bad user input.
+    """
+    pieces: list = []
+    s = 0.0
+    for k, path in enumerate(paths):
+        if pieces:
+            previous = TangentArcPath(pieces)
+            scale = max(previous.length, path.length, 1.0)
+            gap = np.linalg.norm(previous.point(previous.length) - path.point(path.breaks[0]))
+            turn = np.linalg.norm(previous.tangent(previous.length) - path.tangent(path.breaks[0]))
+            if gap > 1e-9 * scale or turn > 1e-9:
+                raise ValueError(
+                    f"path {k} starts {gap:.3g} m and {turn:.3g} (heading) off the end of path "
+                    f"{k - 1}: the joined path would not be C¹"
+                )
+        shift = s - path.breaks[0]
+        pieces += [dataclasses.replace(p, s0=p.s0 + shift, s1=p.s1 + shift) for p in path.pieces]
+        s = pieces[-1].s1
+    return TangentArcPath(pieces)
 
 
 def _polar(v: np.ndarray) -> float:
