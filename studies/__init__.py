@@ -18,6 +18,7 @@ _MODULES = [
     "studies.puma_knots",
     "studies.puma_tissue",
     "studies.puma_breathing",
+    "studies.mango_workspace",
 ]
 
 

@@ -34,8 +34,8 @@ def test_every_command_has_help(command):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["run", "puma-nowhere"], "scenario = 'puma-nowhere': unknown; valid names: puma-sphere-breathing, puma-sphere-force, puma-sphere-position"),
-        (["study", "nope"], "study = 'nope': unknown; valid names: puma-breathing, puma-force, puma-force-gains, puma-knots, puma-position, puma-tissue"),
+        (["run", "puma-nowhere"], "scenario = 'puma-nowhere': unknown; valid names: "),
+        (["study", "nope"], "study = 'nope': unknown; valid names: "),
         (["run", "puma-sphere-position", "--set", "path.depth=-0.001"], "path.depth = -0.001"),
         (["run", "puma-sphere-position", "--set", "drive.k1=[100, 100, -1, 90, 90, 90]"], "drive.k1[2] = -1"),
         (["run", "puma-sphere-position", "--set", "path.colour=red"], "'colour' is not a field"),
@@ -89,3 +89,13 @@ def test_run_writes_timeseries(capsys, tmp_path):
     assert code == 0 and "real time" in out
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[:2] == ["t", "q1"] and "f_normal" in header and "error6" in header
+
+
+def test_unknown_names_list_every_registered_one(capsys):
+    from diagrams import scenarios
+    from studies import studies
+
+    for command, registry in (("run", scenarios()), ("study", studies())):
+        code, _, err = run_cli(capsys, command, "nope")
+        assert code == 2
+        assert err.rstrip().endswith(", ".join(sorted(registry))), err
