@@ -1,0 +1,204 @@
+"""Parameters of chapter 2's pneumatic drive: cylinder, proportional valve, air, stroke gains.
+
+The dissertation does not model ManGo's drive (it names only the 150 mm stroke, 2.1, and says
+the cylinders are "fast and strong but hard to control precisely"); the workbench does, with a
+real catalogue cylinder and valve. Every value says where it comes from:
+
+- Cylinder: Festo DSBC-32-150-PPVA-N3, standard cylinder to ISO 15552 (Festo catalogue
+  "Standard cylinders DSBC, to ISO 15552"): piston Ø 32 mm, piston rod Ø 12 mm (the
+  ISO 15552 pairing for bore 32), stroke 150 mm (the text's stroke), ports G1/8.
+  The smallest ISO 15552 bore; at 6 bar it pushes 483 N, i.e. 30–50 N·m on ManGo's joints
+  through the 60–104 mm moment arms of (21)–(22).
+- Valve: Festo MPYE-5-1/8-HF-010-B, proportional directional control valve 5/3, closed
+  (critically lapped) centre, set-point 0–10 V (Festo catalogue "Proportional directional
+  control valves MPYE"): standard nominal flow rate qnN = 700 l/min, measured at 6 bar gauge
+  inlet and a 1 bar drop across the valve. The orifice model needs an effective area; it is
+  the one that passes qnN at those pressures
+  (`workbench.systems.pneumatic_cylinder.valve_effective_area`,
+  11.6 mm², Ø 3.85 mm), i.e. a sonic conductance of 139 l/(min·bar).
+- Dead volumes are not catalogued: each is an estimate, the cylinder's end space (3 mm of
+  bore length) plus 0.5 m of PUN-6x1 tubing (Ø 4 mm inside, 6.3 cm³) from valve to port.
+- Seal friction is not catalogued either: 20 N Coulomb (≈ 4 % of the 6 bar force, the usual
+  3–10 % rule of thumb for elastomer seals) and 40 N·s/m viscous are estimates.
+
+All fields are plain-typed, so `PneumaticDriveParams` can be a field of a YAML scenario loaded
+with `pydrake.common.yaml.yaml_load_typed`. Pressures are in Pa: gauge where the field name
+says so (catalogues quote gauge), absolute everywhere else.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+from workbench.errors import bad_value
+
+STANDARD_ATMOSPHERE = 101_325.0  # [Pa]
+
+
+@dataclass
+class AirParams:
+    """The working gas and its process (Richer & Hurmuzlu 2000, Part I, eq. for ṗ)."""
+
+    gas_constant: float = 287.05  # R of dry air [J/(kg·K)]
+    heat_capacity_ratio: float = 1.4  # k = c_p/c_v of air [-]; sets the critical ratio 0.528
+    temperature: float = 293.15  # T of the supply and the chambers [K] (20 °C), held constant
+    # n of ṗ = (n·R·T/V)·ṁ − (n·p/V)·V̇ [-]: 1 isothermal … k adiabatic. 1.2 is an assumed
+    # middle value; Richer & Hurmuzlu bound it between the two.
+    polytropic_exponent: float = 1.2
+    atmospheric_pressure: float = STANDARD_ATMOSPHERE  # exhaust and ambient [Pa abs]
+    supply_pressure_gauge: float = 6.0e5  # supply [Pa gauge]; 6 bar, the catalogue reference
+
+    @property
+    def supply_pressure(self) -> float:
+        """Absolute supply pressure [Pa]."""
+        return self.supply_pressure_gauge + self.atmospheric_pressure
+
+    @property
+    def critical_pressure_ratio(self) -> float:
+        """(2/(k+1))^(k/(k−1)): 0.5283 for air; the flow is choked at or below it."""
+        k = self.heat_capacity_ratio
+        return (2.0 / (k + 1.0)) ** (k / (k - 1.0))
+
+
+@dataclass
+class CylinderParams:
+    """Double-acting single-rod cylinder, Festo DSBC-32-150-PPVA-N3 (ISO 15552)."""
+
+    bore: float = 0.032  # piston diameter [m] (catalogue)
+    rod_diameter: float = 0.012  # piston rod diameter [m] (catalogue, ISO 15552 for bore 32)
+    stroke: float = 0.150  # [m] (catalogue; the dissertation's 150 mm, 2.1)
+    # Volume left in a chamber with the piston at its end [m³]: estimate, 3 mm of bore (or
+    # annulus) length plus 0.5 m of Ø 4 mm tubing (6.28 cm³).
+    dead_volume_cap: float = 8.7e-6
+    dead_volume_rod: float = 8.4e-6
+    coulomb_friction: float = 20.0  # seal friction at sliding [N] (estimate, see module doc)
+    viscous_friction: float = 40.0  # [N·s/m] (estimate)
+    # Velocity scale of the Coulomb smoothing F_c·tanh(v/v_s) [m/s] (see PneumaticCylinder).
+    friction_velocity_scale: float = 0.005
+    end_stop_stiffness: float = 1.0e6  # penalty spring beyond 0 and the stroke [N/m]
+    end_stop_damping: float = 2.0e3  # penalty damping while beyond a stop [N·s/m]
+
+    @property
+    def cap_area(self) -> float:
+        """A1, the piston area on the cap (no-rod) side [m²]."""
+        return math.pi * self.bore**2 / 4.0
+
+    @property
+    def rod_area(self) -> float:
+        """A_rod, the rod's cross-section [m²]; atmosphere pushes on it."""
+        return math.pi * self.rod_diameter**2 / 4.0
+
+    @property
+    def annulus_area(self) -> float:
+        """A2 = A1 − A_rod, the piston area on the rod side [m²]."""
+        return self.cap_area - self.rod_area
+
+
+@dataclass
+class ProportionalValveParams:
+    """Proportional 5/3 valve, Festo MPYE-5-1/8-HF-010-B, modelled as two ideal orifices."""
+
+    nominal_flow_rate: float = 700.0  # standard nominal flow rate qnN [l/min] (catalogue)
+    nominal_inlet_pressure_gauge: float = 6.0e5  # qnN's inlet pressure [Pa gauge]
+    nominal_pressure_drop: float = 1.0e5  # qnN's pressure drop across the valve [Pa]
+    # Density of the "standard" litres of qnN [kg/m³]: ISO 8778 reference air (20 °C, 1 bar,
+    # 65 % RH). Assumed; DIN 1343 (0 °C, 1.013 bar) would give 1.293 and a 9 % larger area.
+    standard_density: float = 1.185
+    # Above this downstream/upstream ratio the flow falls linearly to 0 at ratio 1 instead
+    # of as √(1 − r^((k−1)/k)), whose slope is infinite at r = 1 (see orifice_mass_flow).
+    laminar_pressure_ratio: float = 0.999
+
+
+@dataclass
+class StrokeControllerGains:
+    """Gains of `StrokeController`,
+    u = clip(k_p·(q* − q) + k_d·(q̇* − q̇) + k_ff·q̇* − k_f·F_p, −1, 1),
+    F_p = p1·A1 − p2·A2 − p_atm·A_rod.
+
+    Chosen on the drive linearised at mid-stroke (DSBC-32 + MPYE-5-1/8-HF, 6 bar, n = 1.2) and
+    checked by simulation on ManGo joints of 0.1–0.3 kg·m² (derivation and poles in
+    `workbench.systems.stroke_controller`).
+    """
+
+    k_p: float = 30.0  # valve command per stroke error [1/m]: full opening at 33 mm
+    k_d: float = 2.0  # valve command per stroke-velocity error [s/m]
+    k_ff: float = 0.2  # valve command per reference stroke velocity [s/m] (≈ 1/K_v)
+    # Valve command per newton of measured pneumatic force [1/N]: the acceleration-like
+    # feedback that damps the air spring (0 gives the plain PD, which limit-cycles).
+    k_f: float = 2.5e-3
+
+
+@dataclass
+class PneumaticDriveParams:
+    """One pneumatic drive: air and supply, cylinder, valve."""
+
+    air: AirParams = field(default_factory=AirParams)
+    cylinder: CylinderParams = field(default_factory=CylinderParams)
+    valve: ProportionalValveParams = field(default_factory=ProportionalValveParams)
+
+    def validate(self, prefix: str = "pneumatic") -> None:
+        """Raises WorkbenchInputError naming the first bad field, e.g. pneumatic.cylinder.bore."""
+        air, cylinder, valve = self.air, self.cylinder, self.valve
+        _positive(f"{prefix}.air.gas_constant", air.gas_constant, "J/(kg·K)")
+        _check(f"{prefix}.air.heat_capacity_ratio", air.heat_capacity_ratio,
+               lambda x: 1.0 < x <= 5.0 / 3.0, "finite, > 1 and ≤ 5/3 (air: 1.4)")
+        _positive(f"{prefix}.air.temperature", air.temperature, "K")
+        _check(f"{prefix}.air.polytropic_exponent", air.polytropic_exponent,
+               lambda x: 1.0 <= x <= air.heat_capacity_ratio,
+               f"finite and between 1 (isothermal) and k = {air.heat_capacity_ratio} (adiabatic)")
+        _positive(f"{prefix}.air.atmospheric_pressure", air.atmospheric_pressure, "Pa absolute")
+        _positive(f"{prefix}.air.supply_pressure_gauge", air.supply_pressure_gauge,
+                  "Pa gauge (above the atmosphere)")
+        _positive(f"{prefix}.cylinder.bore", cylinder.bore, "m")
+        _check(f"{prefix}.cylinder.rod_diameter", cylinder.rod_diameter,
+               lambda x: 0.0 < x < cylinder.bore, f"finite, > 0 and < the bore {cylinder.bore} m")
+        _positive(f"{prefix}.cylinder.stroke", cylinder.stroke, "m")
+        _positive(f"{prefix}.cylinder.dead_volume_cap", cylinder.dead_volume_cap,
+                  "m³ (a chamber never has zero volume)")
+        _positive(f"{prefix}.cylinder.dead_volume_rod", cylinder.dead_volume_rod,
+                  "m³ (a chamber never has zero volume)")
+        for name in ("coulomb_friction", "viscous_friction", "end_stop_stiffness",
+                     "end_stop_damping"):
+            _check(f"{prefix}.cylinder.{name}", getattr(cylinder, name), lambda x: x >= 0.0,
+                   "finite and ≥ 0")
+        _positive(f"{prefix}.cylinder.friction_velocity_scale", cylinder.friction_velocity_scale,
+                  "m/s")
+        _positive(f"{prefix}.valve.nominal_flow_rate", valve.nominal_flow_rate, "l/min")
+        _positive(f"{prefix}.valve.nominal_inlet_pressure_gauge",
+                  valve.nominal_inlet_pressure_gauge, "Pa gauge")
+        _check(f"{prefix}.valve.nominal_pressure_drop", valve.nominal_pressure_drop,
+               lambda x: 0.0 < x < valve.nominal_inlet_pressure_gauge + air.atmospheric_pressure,
+               "finite, > 0 and below the absolute inlet pressure")
+        _positive(f"{prefix}.valve.standard_density", valve.standard_density, "kg/m³")
+        _check(f"{prefix}.valve.laminar_pressure_ratio", valve.laminar_pressure_ratio,
+               lambda x: air.critical_pressure_ratio < x < 1.0,
+               f"finite and between the critical ratio {air.critical_pressure_ratio:.4f} and 1")
+
+
+def validate_gains(gains: StrokeControllerGains, prefix: str = "stroke_controller") -> None:
+    """Raises WorkbenchInputError unless k_p > 0 and k_d, k_ff, k_f ≥ 0, all finite."""
+    _positive(f"{prefix}.k_p", gains.k_p, "1/m")
+    _check(f"{prefix}.k_d", gains.k_d, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
+    _check(f"{prefix}.k_ff", gains.k_ff, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
+    _check(f"{prefix}.k_f", gains.k_f, lambda x: x >= 0.0, "finite and ≥ 0 1/N")
+
+
+def _check(name: str, value, ok, allowed: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise bad_value(name, value, f"must be a number: {allowed}")
+    if not (math.isfinite(value) and ok(float(value))):
+        raise bad_value(name, value, f"must be {allowed}")
+
+
+def _positive(name: str, value, units: str) -> None:
+    _check(name, value, lambda x: x > 0.0, f"finite and > 0 {units}")
+
+
+__all__ = [
+    "AirParams",
+    "CylinderParams",
+    "PneumaticDriveParams",
+    "ProportionalValveParams",
+    "STANDARD_ATMOSPHERE",
+    "StrokeControllerGains",
+    "validate_gains",
+]

@@ -1,0 +1,210 @@
+"""Stroke position controller for chapter 2's pneumatic cylinders: PD + velocity feedforward,
+with pressure-force feedback for damping.
+
+    u = clip(k_p·(q* − q) + k_d·(q̇* − q̇) + k_ff·q̇* − k_f·F_p, −1, 1),
+    F_p = p1·A1 − p2·A2 − p_atm·A_rod   (the pneumatic force, from measured chamber pressures).
+
+Why the force term. Linearised about a held stroke (chamber pressures p_i, volumes V_i), the
+valve's flow gains K_qi = ∂ṁ_i/∂u and the air spring k_a = n·Σ p_i·A_i²/V_i give
+
+    Ḟ_p = K_F·u − k_a·q̇,   K_F = n·R·T·(A1·K_q1/V1 + A2·K_q2/V2),   m·q̈ = F_p − c·q̇,
+
+m the reflected mass, c the friction's slope. With the plain PD the closed loop is
+m·s³ + c·s² + (k_a + K_F·k_d)·s + K_F·k_p: its s² coefficient is only the friction, so by Routh
+it is unstable for c·(k_a + K_F·k_d) < m·K_F·k_p; near rest the smoothed Coulomb slope
+(4 kN·s/m) keeps it bounded, and the loop settles into a limit cycle (10 mm peak to peak on
+an 80 kg load in tests/test_pneumatic.py). The term −k_f·F_p is the usual remedy (acceleration, or
+"pressure", feedback of PVA pneumatic servos); it adds m·K_F·k_f to the s² coefficient:
+
+    m·s³ + (c + m·K_F·k_f)·s² + (k_a + K_F·k_d + c·K_F·k_f)·s + K_F·k_p = 0.
+
+At mid-stroke with the default parts, n = 1.2, 6 bar and balanced pressures (3.59/4.01 bar):
+K_F = 3.54·10⁴ N/s, k_a = 7.86 kN/m, K_v = K_F/k_a = 4.5 m/s per unit command. With
+c = 40 N·s/m the plain PD (k_f = 0) has a right-half-plane pair for every mass of 10–80 kg
+(k_p = 30, k_d = 2: +5.5 ± 63.6j rad/s at 20 kg). The defaults of `StrokeControllerGains`,
+k_p = 30 1/m, k_d = 2 s/m, k_f = 2.5·10⁻³ 1/N, put the poles at −19.5 and −35.5 ± 38.3j rad/s
+for m = 20 kg (a 0.2 kg·m² ManGo joint at a 0.1 m arm; ζ = 0.68), −12.8 ± 15.8j and −64 at
+40 kg, −5.5 ± 11.8j and −78 at 80 kg: stable across the 0.1–0.3 kg·m² joints over the
+60–104 mm arms of (21), because the force term scales the s² coefficient with m.
+k_ff = 0.2 s/m ≈ 1/K_v supplies the opening a moving reference needs.
+
+Near rest the smoothed Coulomb friction (slope F_c/v_s) and the force term make a slow creep
+mode, τ ≈ k_f·(F_c/v_s + b)/k_p ≈ 0.33 s: the stroke converges on q* without oscillating; a
+real seal's stiction would stop it short, within k_f·F_c/k_p ≈ 1.7 mm.
+
+Why no integral term: the valve–chamber pair already integrates (u ≠ 0 keeps the pressures
+changing), so the loop is of type 1 from u to q: with no static load the stroke settles on q*
+exactly. A static load F_L (none on ManGo's horizontal joints) leaves e = k_f·F_L/k_p, the
+price of the proportional force feedback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, Context, LeafSystem, NumericParameterIndex
+
+from workbench.errors import bad_value
+from workbench.pneumatic_params import (
+    PneumaticDriveParams,
+    StrokeControllerGains,
+    validate_gains,
+)
+
+_GAIN_NAMES = ("k_p", "k_d", "k_ff", "k_f")
+
+
+def check_stroke_reference(desired_stroke, stroke_range) -> None:
+    """Raises WorkbenchInputError naming the first reference stroke outside its cylinder's
+    [lo, hi] [m]; `desired_stroke` (..., N), `stroke_range` (N, 2)."""
+    q = np.asarray(desired_stroke, dtype=float)
+    bounds = np.asarray(stroke_range, dtype=float)
+    bad = ~np.isfinite(q) | (q < bounds[:, 0]) | (q > bounds[:, 1])
+    if np.any(bad):
+        index = np.unravel_index(int(np.argmax(bad)), bad.shape)
+        j = index[-1]
+        raise bad_value(
+            f"desired stroke q*[{', '.join(str(int(i)) for i in index)}]", float(q[index]),
+            f"must lie within cylinder {j}'s stroke [{bounds[j, 0]:g}, {bounds[j, 1]:g}] m",
+        )
+
+
+def _as_list(value, kind, n: int | None, name: str) -> list:
+    if isinstance(value, kind):
+        if n is None or isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise bad_value("num_cylinders", n, "an integer ≥ 1")
+        return [value] * n
+    value = list(value)
+    if not value or not all(isinstance(v, kind) for v in value):
+        raise bad_value(name, value, f"one {kind.__name__} or a non-empty sequence of them")
+    return value
+
+
+class StrokeController(LeafSystem):
+    """PD + velocity-feedforward + force-feedback stroke controller of N cylinders, u ∈ [−1, 1].
+
+    .. pydrake_system::
+
+        name: StrokeController
+        input_ports:
+        - desired_state
+        - estimated_state
+        - chamber_pressures
+        output_ports:
+        - valve_command
+
+    - ``desired_state`` [q*; q̇*] [m; m/s], size 2N (reference strokes, then their rates).
+      A q* outside the cylinder's stroke range raises WorkbenchInputError when the output is
+      evaluated (check a whole programme up front with `check_stroke_reference`).
+    - ``estimated_state`` [q; q̇] [m; m/s], size 2N (e.g. `CylinderLinkage` stroke and
+      stroke_velocity, multiplexed).
+    - ``chamber_pressures`` [p1; p2] [Pa absolute], size 2N (`PneumaticCylinder`'s output of
+      the same name: pressure sensors at the ports).
+    - ``valve_command`` u ∈ [−1, 1], size N (`PneumaticCylinder` ``valve_command``).
+
+    Memoryless (no state); direct-feedthrough from all inputs. k_p, k_d, k_ff, k_f are numeric
+    parameters (indices 0–3, size N each), settable per context with `set_gains`.
+
+    Args:
+        gains: one `StrokeControllerGains` for all cylinders, or a sequence of N.
+        params: the drives (their piston areas and atmosphere give F_p): one
+            `PneumaticDriveParams` for all, or a sequence of N; default the catalogue drive.
+        num_cylinders: N when both `gains` and `params` are single.
+        stroke_range: (lo, hi) [m] for all, or N pairs; default each cylinder's (0, stroke).
+    """
+
+    def __init__(
+        self,
+        gains: StrokeControllerGains | Sequence[StrokeControllerGains] | None = None,
+        params: PneumaticDriveParams | Sequence[PneumaticDriveParams] | None = None,
+        num_cylinders: int | None = 1,
+        *,
+        stroke_range=None,
+    ):
+        super().__init__()
+        gains = StrokeControllerGains() if gains is None else gains
+        params = PneumaticDriveParams() if params is None else params
+        sizes = [len(list(x)) for x in (gains, params)
+                 if not isinstance(x, (StrokeControllerGains, PneumaticDriveParams))]
+        n = sizes[0] if sizes else num_cylinders
+        gains = _as_list(gains, StrokeControllerGains, n, "gains")
+        params = _as_list(params, PneumaticDriveParams, n, "params")
+        if len(gains) != len(params):
+            raise bad_value("gains", len(gains), f"as many as params ({len(params)})")
+        n = len(gains)
+        for i, (g, p) in enumerate(zip(gains, params)):
+            suffix = f"[{i}]" if n > 1 else ""
+            validate_gains(g, prefix=f"stroke_controller{suffix}")
+            p.validate(prefix=f"pneumatic{suffix}")
+        if stroke_range is None:
+            stroke_range = [(0.0, p.cylinder.stroke) for p in params]
+        bounds = np.broadcast_to(np.asarray(stroke_range, dtype=float), (n, 2)).copy()
+        if not (np.all(np.isfinite(bounds)) and np.all(bounds[:, 0] < bounds[:, 1])):
+            raise bad_value("stroke_range", np.asarray(stroke_range).tolist(),
+                            "(lo, hi) [m] with lo < hi, for all or one pair per cylinder")
+        self._n = n
+        self._bounds = bounds
+        self._lo, self._hi = bounds[:, 0].tolist(), bounds[:, 1].tolist()
+        # F_p = p1·A1 − p2·A2 − p_atm·A_rod, per cylinder.
+        self._areas = [(p.cylinder.cap_area, p.cylinder.annulus_area,
+                        p.air.atmospheric_pressure * p.cylinder.rod_area) for p in params]
+        self._gain_index = {
+            name: self.DeclareNumericParameter(BasicVector([getattr(g, name) for g in gains]))
+            for name in _GAIN_NAMES
+        }
+        self._desired_state = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
+        self._estimated_state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+        self._chamber_pressures = self.DeclareVectorInputPort(
+            name="chamber_pressures", size=2 * n
+        )
+        self.DeclareVectorOutputPort(
+            name="valve_command", size=n, calc=self._CalcValveCommand,
+            prerequisites_of_calc={self._desired_state.ticket(), self._estimated_state.ticket(),
+                                   self._chamber_pressures.ticket()}
+            | {self.numeric_parameter_ticket(NumericParameterIndex(i))
+               for i in self._gain_index.values()},
+        )
+
+    @property
+    def stroke_range(self) -> np.ndarray:
+        """(N, 2) [lo, hi] [m]."""
+        return self._bounds.copy()
+
+    def set_gains(self, context: Context, gains: StrokeControllerGains | Sequence) -> None:
+        """Sets k_p, k_d, k_ff, k_f in `context` (this system's or a root context with it)."""
+        gains = _as_list(gains, StrokeControllerGains, self._n, "gains")
+        if len(gains) != self._n:
+            raise bad_value("gains", len(gains), f"one StrokeControllerGains or {self._n}")
+        for g in gains:
+            validate_gains(g)
+        try:
+            self.ValidateContext(context)
+        except RuntimeError:
+            context = self.GetMyMutableContextFromRoot(context)
+        for name, index in self._gain_index.items():
+            context.get_mutable_numeric_parameter(index).SetFromVector(
+                [getattr(g, name) for g in gains]
+            )
+
+    def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
+        n = self._n
+        desired = self._desired_state.Eval(context).tolist()
+        estimated = self._estimated_state.Eval(context).tolist()
+        pressures = self._chamber_pressures.Eval(context).tolist()
+        k_p, k_d, k_ff, k_f = (context.get_numeric_parameter(i).get_value().tolist()
+                               for i in self._gain_index.values())
+        command = [0.0] * n
+        for i in range(n):
+            q_star, q_star_dot = desired[i], desired[n + i]
+            if not self._lo[i] <= q_star <= self._hi[i]:  # also catches NaN
+                check_stroke_reference(desired[:n], self._bounds)
+            a1, a2, atm_rod = self._areas[i]
+            force = pressures[i] * a1 - pressures[n + i] * a2 - atm_rod
+            u = (k_p[i] * (q_star - estimated[i]) + k_d[i] * (q_star_dot - estimated[n + i])
+                 + k_ff[i] * q_star_dot - k_f[i] * force)
+            command[i] = min(max(u, -1.0), 1.0)
+        output.SetFromVector(command)
+
+
+__all__ = ["StrokeController", "check_stroke_reference"]
