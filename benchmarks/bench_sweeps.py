@@ -2,8 +2,9 @@
 
 Not a timed test: figures to read and compare, measured in one run on this machine.
 
-* Speed: a Grid of `puma-sphere-position` runs (contact.model = kelvin_voigt, path.depth ×
-  contact.stiffness, the full 4.25 s path), each case building its own Diagram in its
+* Speed: a Grid of `puma-sphere-position` runs (contact.model = kelvin_voigt, or
+  hydroelastic with `--contact-model hydroelastic`; path.depth × contact.stiffness, the full
+  4.25 s path), each case building its own Diagram in its
   worker, run with the process pool on 1 and 2 workers and on Dask: "local:2" (cluster
   start-up included) and a LocalCluster started beforehand and joined by its tcp://
   address (start-up excluded). Best of `--repeats` wall times of the whole `run_sweep` call.
@@ -20,7 +21,11 @@ The machine is shared with other jobs, so each repeat also measures the CPU ceil
 processes' throughput over 1's, before and after) and every case its CPU share; a speed
 figure means something only in a "quiet" repeat (ceiling ≥ 1.9).
 
-Writes benchmarks/results/sweeps.json.
+Kelvin–Voigt cases last ~0.5 s of wall time each, so a sweep's fixed costs (a Dask cluster's
+start-up, each worker's first pydrake import) weigh heavily; hydroelastic cases last ~7 s,
+the size of a real study's cases.
+
+Writes benchmarks/results/sweeps.json (sweeps_hydroelastic.json for the hydroelastic grid).
 """
 
 from __future__ import annotations
@@ -144,14 +149,14 @@ def _sweep(fn, space, **kwargs) -> tuple[float, object]:
     return elapsed, result
 
 
-def _speed(fn, repeats: int, quick: bool) -> dict:
+def _speed(fn, repeats: int, quick: bool, model: str = "kelvin_voigt") -> dict:
     from distributed import Client, LocalCluster
 
     from workbench.sweeps import Grid
 
     overrides = {"path.traverse_time": 1.0} if quick else {}
     space = Grid({"path.depth": DEPTHS, "contact.stiffness": STIFFNESSES})
-    fixed = {"contact.model": "kelvin_voigt", **overrides}
+    fixed = {"contact.model": model, **overrides}
 
     def cluster_run():
         """Dask on a cluster started first: (start-up s, sweep s, result)."""
@@ -299,13 +304,17 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--repeats", type=int, default=2, help="speed runs per executor")
     parser.add_argument("--quick", action="store_true",
                         help="1 s traverse and 40 memory cases (a smoke run, not the figures)")
+    parser.add_argument("--contact-model", default="kelvin_voigt",
+                        choices=["kelvin_voigt", "hydroelastic"],
+                        help="the speed grid's contact model: Kelvin-Voigt cases last ~0.5 s "
+                             "each (fixed per-sweep costs show), hydroelastic ~7 s (study-sized)")
     args = parser.parse_args(argv)
     # Workers import the case function by module name; as `python -m` this file is
     # __main__, which a Dask worker's child process cannot import, so use the module's name.
     from benchmarks import bench_sweeps
 
     fn = bench_sweeps.puma_case
-    speed = _speed(fn, args.repeats, args.quick)
+    speed = _speed(fn, args.repeats, args.quick, args.contact_model)
     memory = _memory(fn, 40 if args.quick else MEMORY_CASES)
     report = {
         "machine": platform.platform(),
@@ -318,7 +327,8 @@ def main(argv: list[str] | None = None) -> dict:
     _print(report)
     if not args.quick:
         RESULTS.mkdir(exist_ok=True)
-        out = RESULTS / "sweeps.json"
+        suffix = "" if args.contact_model == "kelvin_voigt" else f"_{args.contact_model}"
+        out = RESULTS / f"sweeps{suffix}.json"
         out.write_text(json.dumps(report, indent=2) + "\n")
         print(f"wrote {out}")
     return report

@@ -69,9 +69,20 @@ def _puma_entries() -> list[ScenarioEntry]:
     ]
 
 
+def _snake_entries() -> list[ScenarioEntry]:
+    from diagrams.snake_scenario import SnakeScenario
+    from diagrams.snake_tunnel import MakeSnakeTunnelDiagram, PlanSnakePath, SimulateSnakeTunnel
+
+    return [
+        ScenarioEntry(n, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel,
+                      PlanSnakePath)
+        for n in ("snake-tunnel-lab", "snake-tunnel-um")
+    ]
+
+
 def scenarios() -> dict[str, ScenarioEntry]:
     """All registered scenarios by name."""
-    return {e.name: e for e in _puma_entries()}
+    return {e.name: e for e in [*_puma_entries(), *_snake_entries()]}
 
 
 def get_scenario(name: str) -> ScenarioEntry:

@@ -13,6 +13,9 @@ on the path to round-off. The base is the last joint found, J_0: it moves along 
 straight lead-in while the arm enters), as in the dissertation's UM model where every joint,
 the first included, is held on the path by a point–curve contact; a fixed base would need the
 path to run through it, which the tunnel planner does not arrange.
+
+`follow_the_leader_rates` adds the joints' velocities and accelerations from the exact path
+geometry (the chord constraints differentiated twice), for a tip moving with s(t), ṡ(t), s̈(t).
 """
 
 import math
@@ -144,3 +147,103 @@ def follow_the_leader(path: TangentArcPath, s_tip, link_lengths) -> FtlSolution:
     phi[:, 0] = np.unwrap(Phi[:, 0])
     phi[:, 1:] = np.angle(np.exp(1j * np.diff(Phi, axis=1)))
     return FtlSolution(arc_lengths=s, joint_positions=joints, phi=phi)
+
+
+@dataclass
+class FtlMotion:
+    """FTL joints with their rates for T time samples (index 0 = base, n = tip).
+
+    Everything comes from the exact path geometry (tangent and curvature of the piece each
+    joint is on), not from finite differences, so `follow_the_leader_rates` is exact at every
+    sample; at a piece junction the curvature of the piece ahead is used (`path.curvature`).
+    """
+
+    solution: FtlSolution
+    s_dot: np.ndarray
+    """ṡ_k of every joint, (T, n + 1) [m/s]."""
+    s_ddot: np.ndarray
+    """s̈_k of every joint, (T, n + 1) [m/s²]."""
+    joint_velocities: np.ndarray
+    """ṗ_k = t_k ṡ_k, (T, n + 1, 2) [m/s]."""
+    joint_accelerations: np.ndarray
+    """p̈_k = t_k s̈_k + κ_k n_k ṡ_k², (T, n + 1, 2) [m/s²]."""
+    phi_dot: np.ndarray
+    """φ̇_1 … φ̇_n, (T, n) [rad/s]."""
+    phi_ddot: np.ndarray
+    """φ̈_1 … φ̈_n, (T, n) [rad/s²]."""
+
+
+def _left_normal(t: np.ndarray) -> np.ndarray:
+    return np.stack([-t[..., 1], t[..., 0]], axis=-1)
+
+
+def follow_the_leader_rates(
+    path: TangentArcPath, s_tip, s_tip_dot, s_tip_ddot, link_lengths
+) -> FtlMotion:
+    """FTL IK with joint velocities and accelerations from the exact geometry.
+
+    Given the tip's s(t), ṡ(t), s̈(t) (scalars or 1-D arrays of T samples), differentiate each
+    link's chord constraint |d_k|² = l_k², d_k = p(s_k) − p(s_{k−1}), twice in time, from the
+    tip back to the base:
+
+        d·ḋ = 0           ⇒  ṡ_{k−1} = ṡ_k (d·t_k) / (d·t_{k−1})
+        |ḋ|² + d·d̈ = 0   ⇒  s̈_{k−1} = (|ḋ|² + d·a_k − κ_{k−1} ṡ_{k−1}² d·n_{k−1}) / (d·t_{k−1})
+
+    with t the unit tangent, n its left normal, κ the signed curvature (0 on a segment, σ/r on
+    an arc) and a_k = t_k s̈_k + κ_k n_k ṡ_k² the joint's acceleration. d·t_{k−1} > 0 because
+    the chord of a link on an arc of radius r > l/2 leaves the tangent by asin(l/2r) < 90°.
+    The link's absolute angle Φ_k = atan2(d_k) then has Φ̇_k = (d × ḋ)/l², Φ̈_k = (d × d̈)/l²
+    (since d·ḋ = 0), and φ_k = Φ_k − Φ_{k−1} (φ_1 = Φ_1). Velocities are continuous across a
+    junction of pieces (the path is C¹); accelerations jump there, since κ does (3.3, claim C8).
+    """
+    lengths = _check_lengths(link_lengths)
+    s_tip = np.atleast_1d(np.asarray(s_tip, dtype=float))
+    rates = [np.broadcast_to(np.asarray(x, dtype=float), s_tip.shape) for x in (s_tip_dot, s_tip_ddot)]
+    solution = follow_the_leader(path, s_tip, lengths)
+    s = solution.arc_lengths
+    p = solution.joint_positions
+    t = path.tangent(s)
+    n_vec = _left_normal(t)
+    kappa = path.curvature(s)
+    T, n = s.shape[0], lengths.size
+    s_dot = np.empty((T, n + 1))
+    s_ddot = np.empty((T, n + 1))
+    s_dot[:, n], s_ddot[:, n] = rates
+    velocity = np.empty((T, n + 1, 2))
+    acceleration = np.empty((T, n + 1, 2))
+
+    def joint_rates(k):
+        velocity[:, k] = t[:, k] * s_dot[:, k, None]
+        acceleration[:, k] = (
+            t[:, k] * s_ddot[:, k, None] + (kappa[:, k] * s_dot[:, k] ** 2)[:, None] * n_vec[:, k]
+        )
+
+    joint_rates(n)
+    for k in range(n, 0, -1):
+        d = p[:, k] - p[:, k - 1]
+        along = np.einsum("ij,ij->i", d, t[:, k - 1])
+        s_dot[:, k - 1] = s_dot[:, k] * np.einsum("ij,ij->i", d, t[:, k]) / along
+        d_dot = velocity[:, k] - t[:, k - 1] * s_dot[:, k - 1, None]
+        numerator = (
+            np.einsum("ij,ij->i", d_dot, d_dot)
+            + np.einsum("ij,ij->i", d, acceleration[:, k])
+            - kappa[:, k - 1] * s_dot[:, k - 1] ** 2 * np.einsum("ij,ij->i", d, n_vec[:, k - 1])
+        )
+        s_ddot[:, k - 1] = numerator / along
+        joint_rates(k - 1)
+    d = np.diff(p, axis=1)
+    d_dot = np.diff(velocity, axis=1)
+    d_ddot = np.diff(acceleration, axis=1)
+    Phi_dot = (d[..., 0] * d_dot[..., 1] - d[..., 1] * d_dot[..., 0]) / lengths**2
+    Phi_ddot = (d[..., 0] * d_ddot[..., 1] - d[..., 1] * d_ddot[..., 0]) / lengths**2
+    phi_dot = np.concatenate([Phi_dot[:, :1], np.diff(Phi_dot, axis=1)], axis=1)
+    phi_ddot = np.concatenate([Phi_ddot[:, :1], np.diff(Phi_ddot, axis=1)], axis=1)
+    return FtlMotion(
+        solution=solution,
+        s_dot=s_dot,
+        s_ddot=s_ddot,
+        joint_velocities=velocity,
+        joint_accelerations=acceleration,
+        phi_dot=phi_dot,
+        phi_ddot=phi_ddot,
+    )

@@ -1,0 +1,260 @@
+"""The typed scenario of chapter 3: the SnakeMan arm follows the tunnel planner's path."""
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from workbench.errors import bad_value
+
+GRAVITY_SETTINGS = ("in_plane", "normal", "off")
+DRIVE_KINDS = ("computed_torque", "pd")
+
+
+@dataclass
+class SnakeArmConfig:
+    """The arm: n links of lengths l_i and masses m_i (chapter 3; 3.3's UM run: 17 × 1 m ×
+    1.5 kg; the lab SnakeMan: 7 × 0.1 m × 0.15 kg)."""
+
+    links: int = 7
+    """n, the number of links."""
+    link_length: float = 0.1
+    """l_i of every link [m], unless `link_lengths` lists them."""
+    link_mass: float = 0.15
+    """m_i of every link [kg], unless `link_masses` lists them."""
+    link_lengths: list[float] = field(default_factory=list)
+    """Per-link lengths l_1 … l_n [m]; empty = all `link_length`."""
+    link_masses: list[float] = field(default_factory=list)
+    """Per-link masses m_1 … m_n [kg]; empty = all `link_mass`."""
+    link_radius: float = 0.008
+    """Radius ρ of each link's collision capsule [m] (ours: the text gives no link section)."""
+    carriage_mass: float = 0.5
+    """Mass of the planar carriage carrying the base [kg] (ours: see workbench/snake_model.py)."""
+
+    def lengths(self) -> np.ndarray:
+        return np.asarray(self.link_lengths or [self.link_length] * self.links, dtype=float)
+
+    def masses(self) -> np.ndarray:
+        return np.asarray(self.link_masses or [self.link_mass] * self.links, dtype=float)
+
+    def validate(self) -> None:
+        if not (isinstance(self.links, int) and self.links >= 1):
+            raise bad_value("arm.links", self.links, "an integer ≥ 1")
+        if self.link_lengths and len(self.link_lengths) != self.links:
+            raise bad_value("arm.link_lengths", self.link_lengths, f"{self.links} lengths (arm.links)")
+        if self.link_masses and len(self.link_masses) != self.links:
+            raise bad_value("arm.link_masses", self.link_masses, f"{self.links} masses (arm.links)")
+        name = "arm.link_lengths" if self.link_lengths else "arm.link_length"
+        for value in self.lengths():
+            if not (math.isfinite(value) and value > 0):
+                raise bad_value(name, float(value), "a length > 0 m")
+        name = "arm.link_masses" if self.link_masses else "arm.link_mass"
+        for value in self.masses():
+            if not (math.isfinite(value) and value > 0):
+                raise bad_value(name, float(value), "a mass > 0 kg")
+        shortest = self.lengths().min()
+        if not (math.isfinite(self.link_radius) and 0 < self.link_radius < shortest / 2):
+            raise bad_value("arm.link_radius", self.link_radius,
+                            f"a radius in (0, shortest link / 2 = {shortest / 2:.4g}) m")
+        if not (math.isfinite(self.carriage_mass) and self.carriage_mass > 0):
+            raise bad_value("arm.carriage_mass", self.carriage_mass, "a mass > 0 kg")
+
+
+@dataclass
+class SnakeTunnelConfig:
+    """The tunnel and its walls' collision geometry."""
+
+    name: str = "appendix2"
+    """A tunnel file: a name in workbench/planning/tunnels/ (appendix2 = Appendix 2's, in m;
+    appendix2_x10 = the same ×10, the UM run of 3.3) or a path to a YAML file. Its limits are
+    checked against the arm's longest link, not the file's `link_length`."""
+    wall_thickness: float = 0.002
+    """Walls' thickness w [m] (Appendix 2's walls are lines; ours: thin fins)."""
+    wall_height: float = 0.05
+    """Walls' height along the plane's normal [m] (centred on the plane)."""
+
+    def validate(self) -> None:
+        if not self.name:
+            raise bad_value("tunnel.name", self.name, "a tunnel file name or path")
+        if not (math.isfinite(self.wall_thickness) and self.wall_thickness > 0):
+            raise bad_value("tunnel.wall_thickness", self.wall_thickness, "a thickness > 0 m")
+        if not (math.isfinite(self.wall_height) and self.wall_height > 0):
+            raise bad_value("tunnel.wall_height", self.wall_height, "a height > 0 m")
+
+
+@dataclass
+class SnakePathConfig:
+    """The planner's settings (3.2, eq. 34)."""
+
+    radius: float = 0.057
+    """r, the circles' radius about the corners [m], l/2 < r < the narrowest width. Default:
+    Appendix 2's r_4 = l/2 + 0.007, the one of its nine (appendix2_radii) whose planned
+    centre-line clearance is largest (0.023 m: r_1 passes 0.010 m from the fin tips)."""
+    lead_out: float = 0.05
+    """Straight length after the last arc that the tip runs out onto [m]."""
+    fold: bool = True
+    """Start from the arm lying straight and folding into the mouth
+    (workbench.planning.folding, 3.2 step 5) when that module is present; False, or without
+    it: start with the arm on a straight lead-in of its own length below the mouth."""
+
+    def validate(self, longest_link: float) -> None:
+        if not (math.isfinite(self.radius) and self.radius > longest_link / 2):
+            raise bad_value("path.radius", self.radius,
+                            f"must exceed half the longest link, l/2 = {longest_link / 2:.4g} m")
+        if not (math.isfinite(self.lead_out) and self.lead_out >= 0):
+            raise bad_value("path.lead_out", self.lead_out, "a length ≥ 0 m")
+
+
+@dataclass
+class SnakeMotionConfig:
+    """The tip's time law: its arc length goes rest to rest from s_start (arm folded in or on
+    the lead-in) to s_end (the path's end) along the quintic blend 10u³ − 15u⁴ + 6u⁵
+    (workbench.planning.time_laws), peak speed 1.875·(s_end − s_start)/traverse_time."""
+
+    traverse_time: float = 10.0
+    """Time of the tip's travel [s] (ours: the text gives no speed)."""
+    hold_time: float = 0.5
+    """Rest at the end before the run stops [s]."""
+    reference_period: float = 0.002
+    """Sampling period of the FTL reference (q, q̇, q̈ from the exact geometry), which a
+    cubic Hermite spline interpolates for Drake [s]."""
+
+    def validate(self) -> None:
+        if not (math.isfinite(self.traverse_time) and self.traverse_time > 0):
+            raise bad_value("motion.traverse_time", self.traverse_time, "a finite time > 0 s")
+        if not (math.isfinite(self.hold_time) and self.hold_time >= 0):
+            raise bad_value("motion.hold_time", self.hold_time, "a finite time ≥ 0 s")
+        if not (math.isfinite(self.reference_period) and 0 < self.reference_period <= 0.05):
+            raise bad_value("motion.reference_period", self.reference_period, "a period in (0, 0.05] s")
+
+
+@dataclass
+class SnakeDriveConfig:
+    """The joint drives (the carriage's two axes included).
+
+    "computed_torque" (default): Drake's InverseDynamicsController on an exact copy of the
+    arm, τ = M(q)(q̈* + k_d ė + k_p e) + C(q, q̇)q̇ − τ_g(q), with the FTL reference
+    accelerations q̈*. It is the default because chapter 3's claim (C9) is about the drive
+    torques the *motion* needs: along the planned path this τ is the arm's inverse dynamics,
+    independent of gains, and the tracking error stays far below the clearance.
+    "pd": servo-like PD per joint, Drake's PD-controlled actuators (implicit in SAP), gains
+    k_p,i = ω²·M_ii(q0), k_d,i = 2ζω·M_ii(q0) scaled by each joint's own inertia at the start,
+    no feedforward, clamped at the torque/force limits (the lab robot's servos).
+    """
+
+    kind: str = "computed_torque"
+    """"computed_torque" or "pd"."""
+    natural_frequency: float = 20.0
+    """ω of the error dynamics [rad/s]: k_p = ω², k_d = 2ζω (per unit inertia)."""
+    damping_ratio: float = 1.0
+    """ζ."""
+    torque_limit: Optional[float] = None
+    """|τ| limit of the revolute joints' PD drives [N·m] (pd only); None = unlimited. The
+    dissertation's bound for the lab arm is 45 kgf·cm = 4.41 N·m."""
+    force_limit: Optional[float] = None
+    """|F| limit of the carriage's PD drives [N] (pd only); None = unlimited."""
+
+    def validate(self, time_step: float) -> None:
+        if self.kind not in DRIVE_KINDS:
+            raise bad_value("drive.kind", self.kind, f"one of {', '.join(DRIVE_KINDS)}")
+        if not (math.isfinite(self.natural_frequency) and self.natural_frequency > 0):
+            raise bad_value("drive.natural_frequency", self.natural_frequency, "a rate > 0 rad/s")
+        if self.kind == "computed_torque" and self.natural_frequency * time_step > 0.2:
+            # The controller acts on the state sampled at each step: explicit in ω·h.
+            raise bad_value("drive.natural_frequency", self.natural_frequency,
+                            f"at most 0.2/time_step = {0.2 / time_step:.4g} rad/s for the "
+                            "explicit computed-torque loop")
+        if not (math.isfinite(self.damping_ratio) and self.damping_ratio > 0):
+            raise bad_value("drive.damping_ratio", self.damping_ratio, "a ratio > 0")
+        for name in ("torque_limit", "force_limit"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise bad_value(f"drive.{name}", value, "a limit > 0 (or null for none)")
+
+
+@dataclass
+class SnakeContactConfig:
+    """Hydroelastic contact of the compliant links with the rigid walls (there should be
+    none: the planner keeps every link clear, 3.2.3)."""
+
+    hydroelastic_modulus: float = 5e6
+    """Links' hydroelastic modulus [Pa]."""
+    dissipation: float = 1.0
+    """Hunt–Crossley dissipation [s/m]."""
+    friction: float = 0.3
+    """Coulomb friction coefficient."""
+
+    def validate(self) -> None:
+        if not (math.isfinite(self.hydroelastic_modulus) and self.hydroelastic_modulus > 0):
+            raise bad_value("contact.hydroelastic_modulus", self.hydroelastic_modulus, "a modulus > 0 Pa")
+        if not (math.isfinite(self.dissipation) and self.dissipation >= 0):
+            raise bad_value("contact.dissipation", self.dissipation, "a value ≥ 0 s/m")
+        if not (math.isfinite(self.friction) and self.friction >= 0):
+            raise bad_value("contact.friction", self.friction, "a coefficient ≥ 0")
+
+
+@dataclass
+class SnakeScenario:
+    """One run of chapter 3: the arm follows the planned path through the tunnel."""
+
+    description: str = ""
+    """One line shown by `workbench list`."""
+    duration: Optional[float] = None
+    """Simulated time [s]; None = motion.traverse_time + motion.hold_time."""
+    time_step: float = 0.001
+    """Discrete step of the plant (SAP solver) [s]."""
+    log_period: float = 0.01
+    """Sampling period of the logged signals, the clearance query included [s]."""
+    gravity: str = "in_plane"
+    """Where gravity points: "in_plane" (−y, the tunnel's "down": its mouth is at the bottom),
+    "normal" (−z, normal to the arm's plane: the φ joints carry no weight, ψ1 does) or "off".
+    The text does not say (digest, Results); in-plane is the default because it loads the φ
+    joints, which the torque claims (C9) are about."""
+    gravity_magnitude: float = 9.81
+    """|g| [m/s²]."""
+    tunnel: SnakeTunnelConfig = field(default_factory=SnakeTunnelConfig)
+    arm: SnakeArmConfig = field(default_factory=SnakeArmConfig)
+    path: SnakePathConfig = field(default_factory=SnakePathConfig)
+    motion: SnakeMotionConfig = field(default_factory=SnakeMotionConfig)
+    drive: SnakeDriveConfig = field(default_factory=SnakeDriveConfig)
+    contact: SnakeContactConfig = field(default_factory=SnakeContactConfig)
+
+    def validate(self) -> None:
+        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
+            raise bad_value("duration", self.duration, "a finite time > 0 s (or null for the motion's)")
+        if not (math.isfinite(self.time_step) and 0 < self.time_step <= 0.01):
+            raise bad_value("time_step", self.time_step, "a step in (0, 0.01] s")
+        if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
+            raise bad_value("log_period", self.log_period,
+                            f"a period in [time_step = {self.time_step}, 1] s")
+        if self.gravity not in GRAVITY_SETTINGS:
+            raise bad_value("gravity", self.gravity, f"one of {', '.join(GRAVITY_SETTINGS)}")
+        if not (math.isfinite(self.gravity_magnitude) and self.gravity_magnitude >= 0):
+            raise bad_value("gravity_magnitude", self.gravity_magnitude, "a value ≥ 0 m/s²")
+        self.tunnel.validate()
+        self.arm.validate()
+        self.path.validate(float(self.arm.lengths().max()))
+        self.motion.validate()
+        self.drive.validate(self.time_step)
+        self.contact.validate()
+
+    @property
+    def sim_duration(self) -> float:
+        if self.duration is not None:
+            return self.duration
+        return self.motion.traverse_time + self.motion.hold_time
+
+    @property
+    def gravity_vector(self) -> np.ndarray:
+        """g in the world [m/s²] (the tunnel plane is x–y)."""
+        direction = {"in_plane": [0.0, -1.0, 0.0], "normal": [0.0, 0.0, -1.0], "off": [0.0, 0.0, 0.0]}
+        return self.gravity_magnitude * np.array(direction[self.gravity])
+
+    @property
+    def gravity_label(self) -> str:
+        """The gravity setting in words, stated with every result."""
+        if self.gravity == "off" or self.gravity_magnitude == 0:
+            return "off"
+        where = "in the arm's plane, along −y" if self.gravity == "in_plane" else "normal to the arm's plane, along −z"
+        return f"{self.gravity}: {self.gravity_magnitude:g} m/s² {where}"

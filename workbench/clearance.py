@@ -1,0 +1,177 @@
+"""How far the arm's links stay from the tunnel walls, and whether they touch them (3.2.3, C7).
+
+`ClearanceMonitor` asks the scene graph for the signed distance of every link–wall pair of
+collision geometry (QueryObject.ComputeSignedDistancePairwiseClosestPoints; the links are
+capsules, the walls boxes and vertical cylinders, pairs Drake's distance query supports for
+double: box–capsule to ~3·10⁻⁶ m, capsule–cylinder to ~10⁻⁵ m in its own accuracy table).
+`ContactForceMonitor` reads the plant's contact results at every plant step and keeps the
+largest contact force seen. `centerline_clearance` is the plain planar geometry (link centre
+lines against wall polylines) for the plan, independent of Drake.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import GeometryId, QueryObject
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import BasicVector, Context, LeafSystem
+
+
+class ClearanceMonitor(LeafSystem):
+    """The least signed distance between any link and any wall [m] (< 0: penetration).
+
+    .. pydrake_system::
+
+        name: ClearanceMonitor
+        input_ports:
+        - query_object
+        output_ports:
+        - clearance
+        - link_clearance
+
+    ``clearance`` is the minimum over all link–wall pairs (size 1); ``link_clearance`` the
+    minimum per link (size n). Both are evaluated on demand (e.g. by a logger), not per step.
+    Distances saturate at `max_distance`: the query's broadphase then culls far pairs, which
+    makes it ~10× cheaper for 17 links (benchmarks/bench_snake.py), and a link with no wall
+    that near reads `max_distance`.
+
+    Args:
+        link_geometries: the links' collision geometry ids, link 1 … n.
+        wall_geometries: the walls' collision geometry ids.
+        max_distance: the distance beyond which pairs are not resolved [m] (e.g. the tunnel's
+            narrowest width: inside the corridor every link has a wall nearer than that).
+    """
+
+    def __init__(
+        self,
+        link_geometries: list[GeometryId],
+        wall_geometries: list[GeometryId],
+        max_distance: float = np.inf,
+    ):
+        super().__init__()
+        self._link_of = {g: k for k, g in enumerate(link_geometries)}
+        self._walls = set(wall_geometries)
+        self._n = len(link_geometries)
+        self._max_distance = float(max_distance)
+        self._query = self.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
+        self.clearance = self.DeclareVectorOutputPort(
+            "clearance", 1, self._CalcClearance,
+            prerequisites_of_calc={self._query.ticket()},
+        )
+        self.link_clearance = self.DeclareVectorOutputPort(
+            "link_clearance", self._n, self._CalcLinkClearance,
+            prerequisites_of_calc={self._query.ticket()},
+        )
+
+    def get_query_object_input_port(self):
+        return self._query
+
+    def link_distances(self, context: Context) -> np.ndarray:
+        """Least signed distance of each link to any wall [m], at most max_distance, (n,)."""
+        query: QueryObject = self._query.Eval(context)
+        out = np.full(self._n, self._max_distance)
+        for pair in query.ComputeSignedDistancePairwiseClosestPoints(self._max_distance):
+            a, b = pair.id_A, pair.id_B
+            if a in self._link_of and b in self._walls:
+                k = self._link_of[a]
+            elif b in self._link_of and a in self._walls:
+                k = self._link_of[b]
+            else:
+                continue
+            out[k] = min(out[k], pair.distance)
+        return out
+
+    def _CalcClearance(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, float(self.link_distances(context).min()))
+
+    def _CalcLinkClearance(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.link_distances(context))
+
+
+def largest_contact_force(results: ContactResults) -> float:
+    """The largest contact force magnitude of any contact pair [N] (0 with no contact)."""
+    largest = 0.0
+    for i in range(results.num_hydroelastic_contacts()):
+        force = results.hydroelastic_contact_info(i).F_Ac_W().translational()
+        largest = max(largest, float(np.linalg.norm(force)))
+    for i in range(results.num_point_pair_contacts()):
+        force = results.point_pair_contact_info(i).contact_force()
+        largest = max(largest, float(np.linalg.norm(force)))
+    return largest
+
+
+class ContactForceMonitor(LeafSystem):
+    """The contact force on the arm now, and the largest one since the start [N].
+
+    .. pydrake_system::
+
+        name: ContactForceMonitor
+        input_ports:
+        - contact_results
+        output_ports:
+        - contact_force
+        - max_contact_force
+
+    ``contact_force`` is the largest pair force magnitude in the current contact results;
+    ``max_contact_force`` its running maximum, updated every `period` (the plant's step, so
+    a brief touch between two log samples is not missed).
+    """
+
+    def __init__(self, period: float):
+        super().__init__()
+        self._results = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults())
+        )
+        self._max = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._Update
+        )
+        self.contact_force = self.DeclareVectorOutputPort(
+            "contact_force", 1,
+            lambda context, output: output.SetAtIndex(
+                0, largest_contact_force(self._results.Eval(context))),
+            prerequisites_of_calc={self._results.ticket()},
+        )
+        self.max_contact_force = self.DeclareVectorOutputPort(
+            "max_contact_force", 1,
+            lambda context, output: output.SetFromVector(context.get_discrete_state(self._max).value()),
+            prerequisites_of_calc={self.discrete_state_ticket(self._max)},
+        )
+
+    def get_contact_results_input_port(self):
+        return self._results
+
+    def _Update(self, context: Context, state) -> None:
+        results: ContactResults = self._results.Eval(context)
+        if results.num_hydroelastic_contacts() == 0 and results.num_point_pair_contacts() == 0:
+            return
+        now = largest_contact_force(results)
+        previous = context.get_discrete_state(self._max).GetAtIndex(0)
+        state.get_mutable_vector(self._max).SetAtIndex(0, max(previous, now))
+
+
+def _point_segment(p, a, b):
+    ab = b - a
+    t = np.clip(np.sum((p - a) * ab, axis=-1) / np.sum(ab * ab, axis=-1), 0.0, 1.0)
+    return np.linalg.norm(p - a - t[..., None] * ab, axis=-1)
+
+
+def _cross(u, v):
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def centerline_clearance(joints: np.ndarray, walls: list[np.ndarray]) -> np.ndarray:
+    """Least planar distance between any link centre line (consecutive joints) and any wall
+    polyline segment, per sample: joints (T, n + 1, 2) → (T,) [m]; 0 where they cross."""
+    segments = [np.asarray(w, float) for w in walls]
+    a = np.concatenate([w[:-1] for w in segments])[None, None]
+    b = np.concatenate([w[1:] for w in segments])[None, None]
+    p, q = joints[:, :-1, None, :], joints[:, 1:, None, :]
+    crossing = (_cross(q - p, a - p) * _cross(q - p, b - p) < 0) & (
+        _cross(b - a, p - a) * _cross(b - a, q - a) < 0
+    )
+    nearest = np.minimum.reduce(
+        [_point_segment(p, a, b), _point_segment(q, a, b), _point_segment(a, p, q), _point_segment(b, p, q)]
+    )
+    return np.where(crossing, 0.0, nearest).min(axis=(1, 2))
