@@ -69,6 +69,17 @@ def _puma_entries() -> list[ScenarioEntry]:
     ]
 
 
+def _mango_entries() -> list[ScenarioEntry]:
+    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
+    from diagrams.mango_scenario import MangoScenario
+
+    return [
+        ScenarioEntry(n, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
+                      PlanMangoCarry)
+        for n in ("mango-carry", "mango-carry-3")
+    ]
+
+
 def _snake_entries() -> list[ScenarioEntry]:
     from diagrams.snake_scenario import SnakeScenario
     from diagrams.snake_tunnel import MakeSnakeTunnelDiagram, PlanSnakePath, SimulateSnakeTunnel
@@ -82,7 +93,7 @@ def _snake_entries() -> list[ScenarioEntry]:
 
 def scenarios() -> dict[str, ScenarioEntry]:
     """All registered scenarios by name."""
-    return {e.name: e for e in [*_puma_entries(), *_snake_entries()]}
+    return {e.name: e for e in [*_puma_entries(), *_mango_entries(), *_snake_entries()]}
 
 
 def get_scenario(name: str) -> ScenarioEntry:

@@ -19,6 +19,8 @@ _MODULES = [
     "studies.puma_tissue",
     "studies.puma_breathing",
     "studies.mango_workspace",
+    "studies.mango_carry",
+    "studies.mango_sweep",
 ]
 
 

@@ -1,0 +1,117 @@
+"""Speed of chapter 2's Diagram and planner (not a timed test: figures to read and compare).
+
+In one child process per case (so peak memory is its own):
+* the full Diagram of `mango-carry` (grasp-force sensor, loggers) under each drive kind;
+* the bare Diagram: the same plant, drives and programme, nothing that only reads it
+  (`MakeBareMangoDiagram`), so full / bare is the workbench's own overhead;
+* real-time factor = simulated time / wall time on one core (best of `--repeats`);
+* the planner + IK of the whole path (`PlanMangoCarry`: body path, (28)–(30), IK, strokes).
+
+    python -m benchmarks.bench_mango [--repeats 2] [--quick]
+
+Writes benchmarks/results/bench_mango.json. Targets: real-time factor ≥ 5, plan ≤ 20 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import platform
+import resource
+import time
+from pathlib import Path
+
+RESULTS = Path(__file__).with_name("results")
+CASES = (("mango-carry", "pneumatic"), ("mango-carry", "ideal"), ("mango-carry-3", "pneumatic"))
+
+
+def _entry(name):
+    from diagrams import ScenarioEntry, scenarios
+    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
+    from diagrams.mango_scenario import MangoScenario
+
+    return scenarios().get(name) or ScenarioEntry(
+        name, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry)
+
+
+def _measure(name: str, kind: str, repeats: int, overrides: dict) -> dict:
+    from pydrake.systems.analysis import Simulator
+
+    from diagrams.mango_carry import MakeBareMangoDiagram, MakeMangoCarryDiagram, PlanMangoCarry
+
+    scenario = _entry(name).load({"drive.kind": kind, **overrides})
+    duration = scenario.sim_duration
+    plans = []
+    for _ in range(max(repeats, 5)):
+        start = time.perf_counter()
+        PlanMangoCarry(scenario)
+        plans.append(time.perf_counter() - start)
+
+    def best_wall(make):
+        walls = []
+        for _ in range(repeats):
+            diagram, context = make()
+            simulator = Simulator(diagram, context)
+            simulator.Initialize()
+            start = time.perf_counter()
+            simulator.AdvanceTo(duration)
+            walls.append(time.perf_counter() - start)
+        return min(walls)
+
+    def full():
+        built = MakeMangoCarryDiagram(scenario)
+        return built.diagram, built.CreateInitialContext()
+
+    def bare():
+        diagram, station = MakeBareMangoDiagram(scenario)
+        context = diagram.CreateDefaultContext()
+        station.initialize(context)
+        return diagram, context
+
+    start = time.perf_counter()
+    MakeMangoCarryDiagram(scenario)
+    build = time.perf_counter() - start
+    full_wall, bare_wall = best_wall(full), best_wall(bare)
+    return {
+        "scenario": name, "drive": kind, "robots": scenario.num_robots,
+        "simulated_s": duration, "time_step_s": scenario.time_step,
+        "log_period_s": scenario.log_period,
+        "plan_s": min(plans), "plan_samples": int(round(duration / 0.01)) + 1,
+        "build_s": build, "full_wall_s": full_wall, "bare_wall_s": bare_wall,
+        "full_real_time_factor": duration / full_wall,
+        "bare_real_time_factor": duration / bare_wall,
+        "full_over_bare": full_wall / bare_wall,
+        "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def _child(args):
+    return _measure(*args)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--quick", action="store_true", help="a 1 s run")
+    args = parser.parse_args()
+    overrides = {"duration": 1.0} if args.quick else {}
+    context = multiprocessing.get_context("spawn")
+    rows = []
+    for name, kind in CASES:
+        with context.Pool(1) as pool:
+            row = pool.apply(_child, ((name, kind, args.repeats, overrides),))
+        rows.append(row)
+        print(f"{name:14s} {kind:9s} full {row['full_real_time_factor']:5.2f}x real time "
+              f"({row['full_wall_s']:.2f} s for {row['simulated_s']:.2f} s), bare "
+              f"{row['bare_real_time_factor']:5.2f}x, full/bare {row['full_over_bare']:.3f}, "
+              f"plan + IK {row['plan_s'] * 1e3:.1f} ms ({row['plan_samples']} samples), "
+              f"build {row['build_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB")
+    RESULTS.mkdir(exist_ok=True)
+    out = RESULTS / "bench_mango.json"
+    out.write_text(json.dumps({"machine": platform.platform(), "runs": rows}, indent=2) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

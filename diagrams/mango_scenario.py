@@ -1,0 +1,228 @@
+"""The typed scenario of chapter 2: N ManGo robots carry the 0.6 kg box along a straight line.
+
+Defaults are the dissertation's two-robot problem (2.2.2–2.3, Appendix 1): the box from
+(−0.545, 0.175) to (−0.175, 0.545) m in {S} by the cubic 0.0444t² − 0.00592t³ (5 s), yaw
+fixed, both robots gripping it at the centres of two opposite side faces, robot 1's base at
+{S} and robot 2's turned by π about the path's midpoint (`workbench.planning.cooperative`).
+"""
+
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from workbench.errors import bad_value
+from workbench.pneumatic_params import (
+    PneumaticDriveParams,
+    StrokeControllerGains,
+    validate_gains,
+)
+from workbench.planning.cooperative import APPENDIX1_START_XY, APPENDIX1_TRAVEL
+
+DRIVE_KINDS = ("pneumatic", "ideal")
+CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
+
+
+def _finite_list(name: str, value, size: int, unit: str) -> None:
+    if len(value) != size or not all(math.isfinite(v) for v in value):
+        raise bad_value(name, value, f"a list of {size} finite numbers [{unit}]")
+
+
+@dataclass
+class MangoPathConfig:
+    """The body's straight-line motion in {S} (Appendix 1's cubic, `BodyPath`)."""
+
+    start: list[float] = field(default_factory=lambda: list(APPENDIX1_START_XY))
+    """Body centre (x, y) at the start [m] (Appendix 1: p_x(0) = −0.545, p_y(0) = 0.175)."""
+    travel: list[float] = field(default_factory=lambda: [APPENDIX1_TRAVEL] * 2)
+    """Displacement (Δx, Δy) [m] (Appendix 1: 0.37 m along each axis)."""
+    duration: float = 5.0
+    """Time of the move [s] (Appendix 1: the cubic stops at t = 5 s)."""
+    start_time: float = 0.0
+    """Rest before the move starts [s]."""
+    yaw: float = -45.0
+    """The set orientation of the body frame G about z [deg] (ours: G's x axis normal to the
+    path, so the two grasps face the two robots; the text shows it only in Fig. 2.11)."""
+    lift: float = 0.0
+    """Height of the box above the table [m]: 0 = the text's box lying on the work plane
+    (sliding on it with friction); > 0 = carried in the air (no contact)."""
+
+    def validate(self) -> None:
+        _finite_list("path.start", self.start, 2, "m")
+        _finite_list("path.travel", self.travel, 2, "m")
+        if not (math.isfinite(self.duration) and 0.0 < self.duration <= 60.0):
+            raise bad_value("path.duration", self.duration, "a time in (0, 60] s")
+        if not (math.isfinite(self.start_time) and 0.0 <= self.start_time <= 60.0):
+            raise bad_value("path.start_time", self.start_time, "a time in [0, 60] s")
+        if not math.isfinite(self.yaw):
+            raise bad_value("path.yaw", self.yaw, "a finite angle [deg]")
+        if not (math.isfinite(self.lift) and 0.0 <= self.lift <= 0.06):
+            raise bad_value("path.lift", self.lift, "a height in [0, 0.06] m (the rod's reach)")
+
+
+@dataclass
+class MangoRobotConfig:
+    """One robot: where its base stands and where it grips the body."""
+
+    base: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """X_SB as (x [m], y [m], yaw [deg]) in {S}, base on the work plane."""
+    grasp: list[float] = field(default_factory=lambda: [0.05, 0.0, 0.0])
+    """The grasp point ^G r_i in the body frame G [m] (G at the box's centre)."""
+    elbow: int = 1
+    """The sign of (23): +1 the as-built arm (θ2 ≥ 0), −1 its mirror image."""
+
+    def validate(self, index: int) -> None:
+        _finite_list(f"robots[{index}].base", self.base, 3, "m, m, deg")
+        _finite_list(f"robots[{index}].grasp", self.grasp, 3, "m")
+        if self.elbow not in (1, -1) or isinstance(self.elbow, bool):
+            raise bad_value(f"robots[{index}].elbow", self.elbow, "+1 or −1")
+
+
+@dataclass
+class IdealDriveConfig:
+    """drive.kind = ideal: joints 1 and 2 under a joint-space PD servo (SAP's implicit PD),
+    i.e. a drive with no dynamics of its own — the reference the pneumatic drive is judged by.
+    Stiff enough to track the plan to ~0.1 mrad (tests/test_grasp_forces.py uses the same)."""
+
+    kp: list[float] = field(default_factory=lambda: [2000.0, 2000.0])
+    """Stiffness of θ1, θ2 [N·m/rad]."""
+    kd: list[float] = field(default_factory=lambda: [40.0, 40.0])
+    """Damping of θ1, θ2 [N·m·s/rad]."""
+
+    def validate(self) -> None:
+        _finite_list("drive.ideal.kp", self.kp, 2, "N·m/rad")
+        _finite_list("drive.ideal.kd", self.kd, 2, "N·m·s/rad")
+        if not all(k > 0 for k in self.kp):
+            raise bad_value("drive.ideal.kp", self.kp, "gains > 0 N·m/rad")
+        if not all(k >= 0 for k in self.kd):
+            raise bad_value("drive.ideal.kd", self.kd, "gains ≥ 0 N·m·s/rad")
+
+
+@dataclass
+class ZServoConfig:
+    """The vertical axis d3. The text's ManGo has a (pneumatic) cylinder there too — its rod
+    turns freely, which is the passive θ4 (2, intro) — but gives it no role in the carry: the
+    body stays in the work plane. Ours is a position servo, a PD on d3 (SAP's implicit PD)
+    with the rod's weight (links 3–4) as feedforward, under both drive kinds."""
+
+    kp: float = 2.0e4
+    """Stiffness [N/m]: the box's half weight (2.9 N) sags a held gripper by 0.15 mm."""
+    kd: float = 400.0
+    """Damping [N·s/m]."""
+    gravity_feedforward: bool = True
+    """Add the weight of links 3–4 to the d3 actuator (the box's share is left to the PD)."""
+
+    def validate(self) -> None:
+        if not (math.isfinite(self.kp) and self.kp > 0):
+            raise bad_value("drive.z.kp", self.kp, "a stiffness > 0 N/m")
+        if not (math.isfinite(self.kd) and self.kd >= 0):
+            raise bad_value("drive.z.kd", self.kd, "a damping ≥ 0 N·s/m")
+
+
+@dataclass
+class MangoDriveConfig:
+    """Joints 1 and 2: "pneumatic" — cylinders through the hinged triangles (τ = F·dq/dθ) under
+    a stroke position controller on proportional valves (`workbench.systems`); "ideal" — a
+    joint PD servo. d3 is a PD position servo (`ZServoConfig`); θ4 is passive."""
+
+    kind: str = "pneumatic"
+    """"pneumatic" or "ideal"."""
+    ideal: IdealDriveConfig = field(default_factory=IdealDriveConfig)
+    z: ZServoConfig = field(default_factory=ZServoConfig)
+    pneumatic: PneumaticDriveParams = field(default_factory=PneumaticDriveParams)
+    """Cylinder (Festo DSBC-32-150), valve (MPYE-5-1/8-HF), air and supply: every value's
+    source is in workbench/pneumatic_params.py. The same drive on every cylinder."""
+    stroke_gains: StrokeControllerGains = field(default_factory=StrokeControllerGains)
+    """k_p, k_d, k_ff, k_f of the stroke controller (workbench/systems/stroke_controller.py)."""
+    substeps: int = 1
+    """Implicit-Euler substeps of the chamber flow per plant step (PneumaticCylinder)."""
+
+    def validate(self) -> None:
+        if self.kind not in DRIVE_KINDS:
+            raise bad_value("drive.kind", self.kind, f"one of {', '.join(DRIVE_KINDS)}")
+        self.ideal.validate()
+        self.z.validate()
+        self.pneumatic.validate(prefix="drive.pneumatic")
+        validate_gains(self.stroke_gains, prefix="drive.stroke_gains")
+        if isinstance(self.substeps, bool) or not (1 <= self.substeps <= 100):
+            raise bad_value("drive.substeps", self.substeps, "an integer in 1..100")
+
+
+@dataclass
+class MangoScenario:
+    """One run of chapter 2: N robots carry the box along the planned straight line."""
+
+    description: str = ""
+    """One line shown by `workbench list`."""
+    duration: Optional[float] = None
+    """Simulated time [s]; None = the move's end plus `settle_time`."""
+    settle_time: float = 0.5
+    """Time simulated after the move ends when `duration` is None [s]."""
+    time_step: float = 0.001
+    """Discrete step of the plant (SAP) and of the valves and chambers [s]."""
+    log_period: float = 0.01
+    """Sampling period of the logged signals [s]."""
+    gravity: float = 9.81
+    """Gravity along −z [m/s²]."""
+    contact_approximation: str = "lagged"
+    """The discrete plant's contact approximation, all solved by SAP (which the grasp
+    constraints need). "sap" and "similar" make a sliding box glide: their convex friction
+    cone lifts it off the table by ~h·μ·v_t (tens of µm here), handing its weight to the
+    grippers; "lagged" (friction cone from the previous step's normal force) does not."""
+    path: MangoPathConfig = field(default_factory=MangoPathConfig)
+    robots: list[MangoRobotConfig] = field(default_factory=list)
+    """The robots; empty = Appendix 1's two (`appendix1_bases`, `appendix1_grasps`)."""
+    drive: MangoDriveConfig = field(default_factory=MangoDriveConfig)
+
+    def validate(self) -> None:
+        if self.duration is not None and not (
+            math.isfinite(self.duration) and 0 < self.duration <= 120.0
+        ):
+            raise bad_value("duration", self.duration, "a time in (0, 120] s (or null)")
+        if not (math.isfinite(self.settle_time) and 0.0 <= self.settle_time <= 60.0):
+            raise bad_value("settle_time", self.settle_time, "a time in [0, 60] s")
+        if not (math.isfinite(self.time_step) and 0.0 < self.time_step <= 0.005):
+            raise bad_value("time_step", self.time_step, "a step in (0, 0.005] s")
+        if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
+            raise bad_value("log_period", self.log_period,
+                            f"a period in [time_step = {self.time_step}, 1] s")
+        if not math.isfinite(self.gravity) or self.gravity < 0:
+            raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
+        if self.contact_approximation not in CONTACT_APPROXIMATIONS:
+            raise bad_value("contact_approximation", self.contact_approximation,
+                            f"one of {', '.join(CONTACT_APPROXIMATIONS)}")
+        self.path.validate()
+        if len(self.robots) == 1:
+            raise bad_value("robots", "1 robot", "at least two (or empty for Appendix 1's two)")
+        for i, robot in enumerate(self.robots):
+            robot.validate(i)
+        self.drive.validate()
+
+    @property
+    def move_end(self) -> float:
+        return self.path.start_time + self.path.duration
+
+    @property
+    def sim_duration(self) -> float:
+        return self.duration if self.duration is not None else self.move_end + self.settle_time
+
+    @property
+    def num_robots(self) -> int:
+        return len(self.robots) or 2
+
+    def yaw_rad(self) -> float:
+        return float(np.radians(self.path.yaw))
+
+
+__all__ = [
+    "CONTACT_APPROXIMATIONS",
+    "DRIVE_KINDS",
+    "IdealDriveConfig",
+    "MangoDriveConfig",
+    "MangoPathConfig",
+    "MangoRobotConfig",
+    "MangoScenario",
+    "ZServoConfig",
+]

@@ -1,0 +1,21 @@
+# Chapter 2's claim that (28)-(30) extend to any number of robots: three ManGo robots carry
+# the box along Appendix 1's path; the third grips its front face (+y_G, along the path).
+description: "2.2.2: three ManGo robots carry the box along Appendix 1's path, pneumatic drive"
+time_step: 0.001
+log_period: 0.01
+settle_time: 0.5
+path:
+  start: [-0.545, 0.175]
+  travel: [0.37, 0.37]
+  duration: 5.0
+  yaw: -45.0
+  lift: 0.0
+robots:
+  - base: [0.0, 0.0, 0.0]        # robot 1 at {S} (Appendix 1)
+    grasp: [0.05, 0.0, 0.0]
+  - base: [-0.72, 0.72, 180.0]   # robot 1 turned by pi about the path's midpoint
+    grasp: [-0.05, 0.0, 0.0]
+  - base: [-0.4, -0.05, -60.0]   # ours: a third base that reaches the front face all along
+    grasp: [0.0, 0.05, 0.0]
+drive:
+  kind: pneumatic

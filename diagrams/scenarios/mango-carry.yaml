@@ -1,0 +1,15 @@
+# Chapter 2 (2.2.2-2.3, Appendix 1): two ManGo robots carry the 0.6 kg box corner to corner
+# of the 0.5 x 0.5 m square in 5 s with a set orientation, the box lying on the table.
+description: "2.3: two ManGo robots carry the 0.6 kg box corner to corner (Appendix 1), pneumatic drive"
+time_step: 0.001
+log_period: 0.01
+settle_time: 0.5
+path:
+  start: [-0.545, 0.175]   # Appendix 1: p_x(0), p_y(0) [m]
+  travel: [0.37, 0.37]     # [m], 0.0444*25 - 0.00592*125
+  duration: 5.0            # [s]
+  yaw: -45.0               # [deg], G's x axis normal to the path (ours)
+  lift: 0.0                # on the table, as in the text
+robots: []                 # Appendix 1's layout (workbench.planning.cooperative.appendix1_bases)
+drive:
+  kind: pneumatic

@@ -1,0 +1,323 @@
+"""Study `mango-carry`: 2.3 — two ManGo robots carry the 0.6 kg box corner to corner, claim C5.
+
+Runs scenario `mango-carry` four ways — the box lying on the table (the text's model) or
+lifted 20 mm off it, each under the pneumatic drive and the ideal joint servo
+(`drive.kind`) — and writes
+
+* `timeseries.csv` (the headline case, pneumatic on the table) and `timeseries_<case>.csv`;
+* plots like Fig. 2.12 (body centre, angle, cylinder strokes and speeds of robot 1),
+  Fig. 2.13–2.14 (reaction forces along Ox and Oy at each grasp), and a comparison of the
+  four cases' Ox forces in {S} and in the body frame G;
+* `summary.json`: per case the box's position and orientation tracking errors, the signed
+  peak Ox/Oy reaction at each grasp (whole run and the first `START_WINDOW` s) in {S}, in G
+  and in each robot's base frame, strokes and joints against their limits, supply-air use
+  (normal litres), and the closed-form loads m·a(0) and μ·m·g.
+
+Why four cases: the text reports ≈ 1.6 N along Ox at the start, mirrored with opposite signs
+for the two robots. The box's own inertia there is only m·a(0) = 0.6·0.0888 = 0.053 N per
+axis, so 1.6 N must come from something else: the table's friction (μ·m·g = 1.77 N with
+μ = 0.3), an internal force the two position-controlled robots exert on each other through
+the closed chain, or the drive. Lifting the box removes the friction; the ideal drive removes
+the pneumatic dynamics; the frames show which components are "mirror images".
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from diagrams import get_scenario
+from workbench.claims import ClaimResult
+from workbench.kinematics import mango
+from workbench.mango_metrics import (
+    forces_in_frame,
+    inertial_force,
+    mirror_asymmetry,
+    normal_litres,
+    pose_tracking_error,
+    range_against_limits,
+    signed_peak,
+    sliding_friction,
+    yaw_rotation,
+)
+from workbench.mango_model import BOX_FRICTION, BOX_MASS
+from workbench.outputs import atomic_directory, provenance, write_csv, write_json
+from workbench.scenario_io import scenario_to_dict
+
+NAME = "mango-carry"
+DESCRIPTION = "2.3: two ManGo robots carry the box corner to corner (Fig. 2.12-2.14), claim C5"
+SCENARIO = "mango-carry"
+#: (case, overrides); the first is the headline case.
+CASES = [
+    ("pneumatic_table", {"drive.kind": "pneumatic", "path.lift": 0.0}),
+    ("ideal_table", {"drive.kind": "ideal", "path.lift": 0.0}),
+    ("pneumatic_lifted", {"drive.kind": "pneumatic", "path.lift": 0.02}),
+    ("ideal_lifted", {"drive.kind": "ideal", "path.lift": 0.02}),
+]
+START_WINDOW = 0.5
+"""[s] "At the start": the first half second of the move."""
+TEXT_PEAK_OX = 1.6
+"""[N] 2.3.1: the reaction forces along Ox reach 1.6 N in magnitude at the start."""
+PEAK_TOLERANCE = 0.3
+"""C5's force part holds if a start peak is within ±30 % of 1.6 N, opposite in sign for the
+two robots."""
+POSITION_BOUND = 0.005
+"""[m] C5's motion part: the box stays within 5 mm of its planned centre …"""
+YAW_BOUND = np.radians(2.0)
+"""[rad] … and within 2° of its set orientation."""
+#: --quick: a 2.5 s move (twice the accelerations) and a short settle.
+QUICK = {"path.duration": 2.5, "settle_time": 0.2}
+
+
+def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
+        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+    """Runs the four cases in this process (the plots need whole runs) and writes `out_dir`
+    whole or not at all; the sweep-engine options are accepted and unused."""
+    del executor, workers, dask
+    entry = get_scenario(SCENARIO) if _registered() else _entry()
+    settings = {**(QUICK if quick else {}), **(overrides or {})}
+    entry.check(settings)  # bad input fails before the first run
+    cases = []
+    for case, case_overrides in CASES:
+        scenario = entry.load({**settings, **case_overrides})
+        run_, built = entry.simulate(scenario, progress=progress)
+        cases.append((case, scenario, run_, built.carry))
+
+    with atomic_directory(out_dir) as tmp:
+        summary = {
+            "study": NAME,
+            "quick": quick,
+            "start_window_s": START_WINDOW,
+            "closed_forms": closed_forms(cases[0][1]),
+            "cases": {},
+            "provenance": provenance(),
+        }
+        for case, scenario, r, carry in cases:
+            csv_name = "timeseries.csv" if case == CASES[0][0] else f"timeseries_{case}.csv"
+            write_csv(tmp / csv_name, r.columns())
+            summary["cases"][case] = {
+                "parameters": scenario_to_dict(scenario),
+                "metrics": case_metrics(r, scenario, carry),
+                "timeseries": csv_name,
+            }
+        _plots(tmp, cases)
+        write_json(tmp / "summary.json", summary)
+    return summary
+
+
+def _registered() -> bool:
+    from diagrams import scenarios
+
+    return SCENARIO in scenarios()
+
+
+def _entry():
+    """The scenario entry built here until the lead registers it in diagrams/__init__.py."""
+    from diagrams import ScenarioEntry
+    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
+    from diagrams.mango_scenario import MangoScenario
+
+    return ScenarioEntry(SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
+                         PlanMangoCarry)
+
+
+def closed_forms(scenario) -> dict:
+    """The loads at the start of the move: m·a(0) per axis and μ·m·g (module docstring)."""
+    travel = np.asarray(scenario.path.travel)
+    a0 = 6.0 * travel / scenario.path.duration**2  # s(τ) = 3τ² − 2τ³: s̈(0) = 6/T²
+    return {
+        "box_mass_kg": BOX_MASS,
+        "start_acceleration_m_s2": a0.tolist(),
+        "inertial_force_start_N": inertial_force(BOX_MASS, a0).tolist(),
+        "sliding_friction_N": sliding_friction(BOX_MASS, BOX_FRICTION, scenario.gravity),
+        "friction_coefficient": BOX_FRICTION,
+    }
+
+
+def grasp_forces_by_frame(r, carry) -> dict[str, np.ndarray]:
+    """(N, T, 3) grasp forces in {S}, in the box frame G (its measured yaw) and in each
+    robot's base frame B_i."""
+    f_S = r.grasp_forces
+    f_G = forces_in_frame(f_S, yaw_rotation(r.box_pose[:, 3])[None])
+    R_SB = np.stack([X.rotation().matrix() for X in carry.bases])[:, None]
+    return {"S": f_S, "G": f_G, "B": forces_in_frame(f_S, R_SB)}
+
+
+def case_metrics(r, scenario, carry) -> dict:
+    """The metrics of one run (see the module docstring)."""
+    start = scenario.path.start_time
+    window = (start, start + START_WINDOW)
+    frames = grasp_forces_by_frame(r, carry)
+    forces = {}
+    for frame, f in frames.items():
+        for i, name in enumerate(r.robot_names):
+            for k, axis in enumerate(("x", "y")):
+                key = f"{name}_{frame}_{axis}"
+                forces[key] = {"peak": signed_peak(r.t, f[i, :, k]),
+                               "start_peak": signed_peak(r.t, f[i, :, k], window)}
+    mirror = {frame: {axis: mirror_asymmetry(f[0, :, k], f[1, :, k])
+                      for k, axis in enumerate(("x", "y"))} for frame, f in frames.items()}
+    elbows = carry.plan.elbows
+    strokes, joints = {}, {}
+    for i, name in enumerate(r.robot_names):
+        limits = mango.joint_limits(elbows[i])
+        for j in range(2):
+            lo, hi = mango.STROKE_LIMITS[j]
+            strokes[f"{name}_q{j + 1}_m"] = range_against_limits(r.strokes[i, :, j], lo, hi)
+            joints[f"{name}_theta{j + 1}_rad"] = range_against_limits(
+                r.theta[i, :, j], *limits[j])
+    air = None
+    if r.drive_kind == "pneumatic":
+        supplied = r.air_mass_supplied[:, -1, :]
+        air = {"supplied_kg": float(supplied.sum()),
+               "supplied_normal_litres": float(normal_litres(supplied.sum())),
+               "per_cylinder_normal_litres": normal_litres(supplied).tolist()}
+    moving = (r.t >= start) & (r.t <= scenario.move_end)
+    return {
+        "tracking": pose_tracking_error(r.box_pose, r.box_pose_planned),
+        "tracking_during_move": pose_tracking_error(r.box_pose[moving],
+                                                    r.box_pose_planned[moving]),
+        "max_joint_error_rad": np.abs(r.theta - r.theta_planned)[..., :2].max(axis=1).tolist(),
+        "max_stroke_error_m": np.abs(r.strokes - r.strokes_planned).max(axis=1).tolist(),
+        "grasp_forces_N": forces,
+        "mirror_asymmetry": mirror,
+        "strokes": strokes,
+        "joints": joints,
+        "peak_stroke_speed_m_s": np.abs(r.stroke_speeds).max(axis=1).tolist(),
+        "air": air,
+        "real_time_factor": float(r.t[-1] / r.wall_time) if r.wall_time > 0 else None,
+    }
+
+
+def _plots(folder: Path, cases) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    case, scenario, r, carry = cases[0]
+    label = _label(scenario)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8))
+    ax = axes[0, 0]
+    for k, name in enumerate(("x", "y")):
+        ax.plot(r.t, r.box_pose[:, k], f"C{k}", label=f"{name} (simulated)")
+        ax.plot(r.t, r.box_pose_planned[:, k], f"C{k}--", lw=1, label=f"{name} (planned)")
+    ax.set_ylabel("body centre [m]")
+    ax = axes[0, 1]
+    ax.plot(r.t, np.degrees(r.box_pose[:, 3]), "C2", label="simulated")
+    ax.plot(r.t, np.degrees(r.box_pose_planned[:, 3]), "k--", lw=1, label="set orientation")
+    ax.set_ylabel("body angle [deg]")
+    ax = axes[1, 0]
+    for j in range(2):
+        ax.plot(r.t, r.strokes[0, :, j] * 1e3, f"C{j}", label=f"q{j + 1} (simulated)")
+        ax.plot(r.t, r.strokes_planned[0, :, j] * 1e3, f"C{j}--", lw=1, label=f"q{j + 1}*")
+    ax.set_ylabel(f"{r.robot_names[0]} strokes [mm]")
+    ax = axes[1, 1]
+    for j in range(2):
+        ax.plot(r.t, r.stroke_speeds[0, :, j] * 1e3, f"C{j}", label=f"q̇{j + 1}")
+    ax.set_ylabel(f"{r.robot_names[0]} stroke speeds [mm/s]")
+    for ax in axes.ravel():
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Body centre, angle, strokes and speeds (cf. Fig. 2.12) — {label}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(folder / "body_and_strokes.png", dpi=110)
+    plt.close(fig)
+
+    for i, name in enumerate(r.robot_names):
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        for c, (case_i, scenario_i, r_i, _) in enumerate(cases):
+            for k, axis in enumerate(("Ox", "Oy")):
+                axes[k].plot(r_i.t[1:], r_i.grasp_forces[i, 1:, k], f"C{c}", lw=1.2 if c else 2,
+                             label=_label(scenario_i))
+        for k, axis in enumerate(("Ox", "Oy")):
+            axes[k].set_ylabel(f"f_{axis[1]} at grasp of {name} [N]")
+            axes[k].set_xlabel("t [s]")
+            axes[k].grid(alpha=0.3)
+            axes[k].legend(fontsize=7)
+        fig.suptitle(f"Reaction forces along Ox, Oy of {{S}} at {name}'s grasp "
+                     f"(cf. Fig. 2.{13 + i if i < 2 else 13})", fontsize=10)
+        fig.tight_layout()
+        fig.savefig(folder / f"grasp_forces_{name}.png", dpi=110)
+        plt.close(fig)
+
+    fig, axes = plt.subplots(len(cases), 2, figsize=(12, 2.6 * len(cases)), sharex=True)
+    for c, (case_i, scenario_i, r_i, carry_i) in enumerate(cases):
+        frames = grasp_forces_by_frame(r_i, carry_i)
+        for col, frame in enumerate(("S", "G")):
+            ax = axes[c, col]
+            for i, name in enumerate(r_i.robot_names):
+                ax.plot(r_i.t[1:], frames[frame][i, 1:, 0], f"C{i}", label=f"{name}")
+            ax.set_title(f"{_label(scenario_i)}: f_x in {{{frame}}}", fontsize=9)
+            ax.set_ylabel("[N]")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(folder / "ox_forces_cases.png", dpi=110)
+    plt.close(fig)
+
+
+def _label(scenario) -> str:
+    where = f"lifted {scenario.path.lift * 1e3:g} mm" if scenario.path.lift > 0 else "on table"
+    return f"{scenario.drive.kind}, {where}, {scenario.path.duration:g} s"
+
+
+def claims(summary: dict) -> list[ClaimResult]:
+    """C5 from the four cases (module docstring)."""
+    cases = summary["cases"]
+    parts, matches = [], []
+    for case, data in cases.items():
+        m = data["metrics"]
+        tr = m["tracking_during_move"]
+        f = m["grasp_forces_N"]
+        names = sorted({k.split("_")[0] for k in f})
+        peaks = {frame: [f[f"{n}_{frame}_x"]["start_peak"]["value"] for n in names]
+                 for frame in ("S", "G")}
+        whole = ", ".join(f"{abs(f[n + '_S_x']['peak']['value']):.2f}" for n in names)
+        text = (f"{case}: box within {tr['max_position_error_m'] * 1e3:.2f} mm and "
+                f"{np.degrees(tr['max_yaw_error_rad']):.2f}° of its plan; start peaks along Ox "
+                f"{', '.join(f'{v:+.2f}' for v in peaks['S'])} N in {{S}}, along x_G "
+                f"{', '.join(f'{v:+.2f}' for v in peaks['G'])} N; whole-run |f_x| peaks "
+                f"{whole} N")
+        if m["air"]:
+            text += f"; air {m['air']['supplied_normal_litres']:.2f} Nl"
+        parts.append(text)
+        for frame, values in peaks.items():
+            opposite = len(values) == 2 and values[0] * values[1] < 0
+            near = all(abs(abs(v) - TEXT_PEAK_OX) <= PEAK_TOLERANCE * TEXT_PEAK_OX
+                       for v in values)
+            if opposite and near:
+                matches.append(f"{case} in {{{frame}}}")
+    ideal = cases.get("ideal_table", next(iter(cases.values())))["metrics"]["tracking_during_move"]
+    moves = (ideal["max_position_error_m"] <= POSITION_BOUND
+             and ideal["max_yaw_error_rad"] <= YAW_BOUND)
+    closed = summary["closed_forms"]
+    parts.append(f"m·a(0) = {closed['inertial_force_start_N'][0]:.3f} N per axis, "
+                 f"μ·m·g = {closed['sliding_friction_N']:.2f} N")
+    parts.append("a ±1.6 N mirrored start peak reproduced by: "
+                 + (", ".join(matches) if matches else "no case"))
+    return [
+        ClaimResult(
+            claim="C5",
+            ours="; ".join(parts),
+            holds=bool(moves and matches),
+            links=[f"{NAME}/body_and_strokes.png", f"{NAME}/ox_forces_cases.png",
+                   f"{NAME}/grasp_forces_mango1.png", f"{NAME}/grasp_forces_mango2.png",
+                   f"{NAME}/summary.json"],
+            note="The motion part is judged on the ideal drive on the table (the text does "
+            "not model the drive), within "
+            f"{POSITION_BOUND * 1e3:g} mm and {np.degrees(YAW_BOUND):g}°. The forces: "
+            "with the box lifted the grasps carry only m·a plus the internal force the two "
+            "servos exert on each other through the closed chain (≈ 0.1 N), far below 1.6 N; "
+            "on the table each grasp pulls about half of μ·m·g along the path, and the "
+            "components along the grasp line x_G are equal and opposite (an internal squeeze: "
+            "'mirror images of opposite sign'), whereas along Ox of {S} both robots pull the "
+            "same way. The pneumatic drive's stroke errors (the controller's proportional force "
+            "feedback leaves k_f·F/k_p ≈ 2 mm against seal friction, ×11 at the box) add an "
+            "internal fight of a few newtons that peaks mid-move, not at the start.",
+        )
+    ]

@@ -1,0 +1,179 @@
+"""Study `mango-sweep`: the pneumatic carry's tracking and grasp forces against the move's
+duration, the supply pressure and the stroke controller's gain (chapter 2, beyond the text).
+
+Scenario `mango-carry` (pneumatic drive, box on the table), on the sweep engine: a grid of
+path.duration (2–8 s) × drive.pneumatic.air.supply_pressure_gauge × a gain scale applied to
+the stroke controller's k_p and k_d (k_ff and k_f kept). Per case (one row of `cases.csv`):
+the box's largest position and yaw errors during the move, the largest |f| of any grasp in
+the plane and along Ox, the air used (normal litres) and the real-time factor.
+
+What to expect: the stroke controller's proportional force feedback leaves a stroke error
+e ≈ k_f·F/k_p against a load F (seal friction, 20 N, plus the box's friction reflected to
+the rod), so the error falls as 1/(gain scale) and hardly with the duration; the supply
+pressure changes the valve's flow gain, not that static error.
+
+Writes `cases.csv`, `series/`, `tracking_vs_gain.png`, `force_vs_duration.png`,
+`summary.json`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from workbench.claims import ClaimResult
+from workbench.outputs import atomic_directory, provenance, write_json
+from workbench.sweeps import CaseResult, Grid, run_sweep
+
+NAME = "mango-sweep"
+DESCRIPTION = "2.3 beyond the text: pneumatic carry vs duration, supply pressure, gain"
+SCENARIO = "mango-carry"
+DURATIONS = (2.0, 3.5, 5.0, 8.0)  # [s]
+SUPPLY_GAUGE = (4.0e5, 6.0e5, 8.0e5)  # [Pa gauge]
+GAIN_SCALES = (0.5, 1.0, 2.0, 4.0)  # × (k_p, k_d) of StrokeControllerGains
+QUICK_DURATIONS = (2.0, 3.0)
+QUICK_SUPPLY_GAUGE = (6.0e5,)
+QUICK_GAIN_SCALES = (1.0, 2.0)
+FIXED = {"settle_time": 0.2, "drive.kind": "pneumatic"}
+
+
+def _entry():
+    from diagrams import ScenarioEntry, scenarios
+
+    registry = scenarios()
+    if SCENARIO in registry:
+        return registry[SCENARIO]
+    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
+    from diagrams.mango_scenario import MangoScenario
+
+    return ScenarioEntry(SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
+                         PlanMangoCarry)
+
+
+def case(params: dict) -> CaseResult:
+    """One carry; module-level so sweep workers can import it."""
+    from workbench.mango_metrics import normal_litres, pose_tracking_error
+    from workbench.pneumatic_params import StrokeControllerGains
+
+    overrides = json.loads(params["overrides"])
+    scale = float(params["gain_scale"])
+    base = StrokeControllerGains(**{k: v for k, v in _gain_overrides(overrides).items()})
+    overrides.update({
+        "path.duration": float(params["duration"]),
+        "drive.pneumatic.air.supply_pressure_gauge": float(params["supply_gauge"]),
+        "drive.stroke_gains.k_p": base.k_p * scale,
+        "drive.stroke_gains.k_d": base.k_d * scale,
+    })
+    entry = _entry()
+    scenario = entry.load(overrides)
+    run, _ = entry.simulate(scenario)
+    moving = (run.t >= scenario.path.start_time) & (run.t <= scenario.move_end)
+    tracking = pose_tracking_error(run.box_pose[moving], run.box_pose_planned[moving])
+    f = run.grasp_forces[:, 1:]
+    metrics = {
+        "max_position_error_mm": tracking["max_position_error_m"] * 1e3,
+        "max_yaw_error_deg": float(np.degrees(tracking["max_yaw_error_rad"])),
+        "peak_planar_force_N": float(np.hypot(f[..., 0], f[..., 1]).max()),
+        "peak_ox_force_N": float(np.abs(f[..., 0]).max()),
+        "max_stroke_error_mm": float(np.abs(run.strokes - run.strokes_planned).max() * 1e3),
+        "air_normal_litres": float(normal_litres(run.air_mass_supplied[:, -1].sum())),
+        "real_time_factor": float(run.t[-1] / run.wall_time),
+    }
+    series = {"t": run.t, "box_error_x": run.box_error[:, 0], "box_error_y": run.box_error[:, 1],
+              "box_error_yaw": run.box_error[:, 3],
+              "fx_1": run.grasp_forces[0, :, 0], "fx_2": run.grasp_forces[1, :, 0]}
+    return CaseResult(metrics=metrics, series=series)
+
+
+def _gain_overrides(overrides: dict) -> dict:
+    prefix = "drive.stroke_gains."
+    return {k[len(prefix):]: v for k, v in overrides.items() if k.startswith(prefix)}
+
+
+def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
+        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+    from workbench.scenario_io import scenario_to_dict
+
+    settings = {**FIXED, **(overrides or {})}
+    scenario = _entry().check(settings)  # bad input fails here, not in a worker
+    grid = {
+        "duration": list(QUICK_DURATIONS if quick else DURATIONS),
+        "supply_gauge": list(QUICK_SUPPLY_GAUGE if quick else SUPPLY_GAUGE),
+        "gain_scale": list(QUICK_GAIN_SCALES if quick else GAIN_SCALES),
+    }
+    space = Grid(grid)
+    with atomic_directory(out_dir) as tmp:
+        result = run_sweep(case, space, tmp, executor=executor, workers=workers, dask=dask,
+                           fixed={"overrides": json.dumps(settings)}, progress=progress,
+                           label=NAME)
+        failed = result.failed()
+        if failed:
+            raise RuntimeError(f"{NAME}: {len(failed)} case(s) failed: {failed[0].error}")
+        rows = [{**{k: v for k, v in r.params.items() if k != "overrides"}, **r.metrics,
+                 "id": r.id} for r in result.records]
+        summary = {
+            "study": NAME,
+            "quick": quick,
+            "scenario": SCENARIO,
+            "parameters": scenario_to_dict(scenario),
+            "grid": grid,
+            "cases": rows,
+            "provenance": provenance(),
+        }
+        _plots(tmp, rows)
+        write_json(tmp / "summary.json", summary)
+    return summary
+
+
+def _plots(folder: Path, rows: list[dict]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    durations = sorted({r["duration"] for r in rows})
+    supplies = sorted({r["supply_gauge"] for r in rows})
+    scales = sorted({r["gain_scale"] for r in rows})
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for n, (d, p) in enumerate((d, p) for d in durations for p in supplies):
+        sel = sorted((r for r in rows if r["duration"] == d and r["supply_gauge"] == p),
+                     key=lambda r: r["gain_scale"])
+        label = f"T = {d:g} s, p_s = {p / 1e5:g} bar"
+        axes[0].plot([r["gain_scale"] for r in sel], [r["max_position_error_mm"] for r in sel],
+                     "o-", color=f"C{n % 10}", label=label)
+        axes[1].plot([r["gain_scale"] for r in sel], [r["max_yaw_error_deg"] for r in sel],
+                     "o-", color=f"C{n % 10}", label=label)
+    axes[0].set_ylabel("max box position error [mm]")
+    axes[1].set_ylabel("max box yaw error [deg]")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("stroke controller gain scale (× k_p, k_d)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.suptitle("Pneumatic carry: tracking against the controller gain", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(folder / "tracking_vs_gain.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for n, (g, p) in enumerate((g, p) for g in scales for p in supplies):
+        sel = sorted((r for r in rows if r["gain_scale"] == g and r["supply_gauge"] == p),
+                     key=lambda r: r["duration"])
+        ax.plot([r["duration"] for r in sel], [r["peak_planar_force_N"] for r in sel], "o-",
+                color=f"C{n % 10}", label=f"gain × {g:g}, p_s = {p / 1e5:g} bar")
+    ax.set_xlabel("move duration T [s]")
+    ax.set_ylabel("peak planar grasp force [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(folder / "force_vs_duration.png", dpi=110)
+    plt.close(fig)
+
+
+def claims(summary: dict) -> list[ClaimResult]:
+    """Backs no claim of the text (the text does not model the drive)."""
+    del summary
+    return []

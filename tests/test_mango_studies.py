@@ -1,0 +1,57 @@
+"""The chapter-2 studies' quick runs write their files, with metrics that match the runs."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from studies import mango_carry, mango_sweep
+from workbench.claims import ClaimResult
+
+
+def test_mango_carry_quick(tmp_path):
+    out = tmp_path / mango_carry.NAME
+    summary = mango_carry.run(out, quick=True)
+    for name in ("summary.json", "timeseries.csv", "timeseries_ideal_lifted.csv",
+                 "body_and_strokes.png", "grasp_forces_mango1.png", "grasp_forces_mango2.png",
+                 "ox_forces_cases.png"):
+        assert (out / name).stat().st_size > 0, name
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk["study"] == "mango-carry" and set(on_disk["cases"]) == {
+        c for c, _ in mango_carry.CASES}
+    # The closed forms of the quick 2.5 s move: a(0) = 6·0.37/2.5² m/s².
+    assert on_disk["closed_forms"]["inertial_force_start_N"][0] == pytest.approx(
+        0.6 * 6 * 0.37 / 2.5**2)
+    lifted = summary["cases"]["ideal_lifted"]["metrics"]
+    table = summary["cases"]["ideal_table"]["metrics"]
+    # Off the table the grasps carry only m·a and the servos' internal force: far below the
+    # friction the table adds.
+    peak = lambda m: max(abs(m["grasp_forces_N"][f"mango{i}_S_x"]["peak"]["value"])
+                         for i in (1, 2))
+    assert peak(lifted) < 0.6 < peak(table)
+    # Along the grasp line x_G the two start peaks are equal and opposite (a squeeze).
+    g = [lifted["grasp_forces_N"][f"mango{i}_G_x"]["start_peak"]["value"] for i in (1, 2)]
+    assert g[0] * g[1] < 0 and abs(g[0] + g[1]) < 0.05 * abs(g[0])
+    assert summary["cases"]["pneumatic_table"]["metrics"]["air"]["supplied_normal_litres"] > 0
+    with open(out / "timeseries.csv") as f:
+        header = next(csv.reader(f))
+    assert {"t", "box_x", "fx_1", "fx_2", "q1_1", "p_cap1_1"} <= set(header)
+    (result,) = mango_carry.claims(summary)
+    assert isinstance(result, ClaimResult) and result.claim == "C5"
+    assert "1.77 N" in result.ours
+
+
+def test_mango_sweep_quick(tmp_path):
+    out = tmp_path / mango_sweep.NAME
+    summary = mango_sweep.run(out, quick=True, executor="serial")
+    for name in ("cases.csv", "summary.json", "tracking_vs_gain.png", "force_vs_duration.png"):
+        assert (out / name).stat().st_size > 0, name
+    rows = summary["cases"]
+    assert len(rows) == 4 and len(list((out / "series").glob("*.csv"))) == 4
+    # Doubling k_p (and k_d) about halves the static stroke error k_f·F/k_p, hence the box's.
+    for d in mango_sweep.QUICK_DURATIONS:
+        e = {r["gain_scale"]: r["max_position_error_mm"] for r in rows if r["duration"] == d}
+        assert 0.35 < e[2.0] / e[1.0] < 0.65
+    assert mango_sweep.claims(summary) == []
+    assert np.all([r["air_normal_litres"] > 0 for r in rows])
