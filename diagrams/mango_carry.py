@@ -262,7 +262,7 @@ def _AddPneumaticDrive(builder, scenario, station: MangoStation, feedforward) ->
     )
     controller = builder.AddNamedSystem(
         "stroke_controller",
-        StrokeController(drive.stroke_gains, drive.pneumatic, 2 * n),
+        StrokeController(drive.stroke_gains, drive.pneumatic, 2 * n, time_step=scenario.time_step),
     )
     stroke_programme = builder.AddNamedSystem(
         "stroke_programme",

@@ -93,11 +93,12 @@ def test_ideal_drive_tracks_the_planned_box_path():
 def test_pneumatic_drive_tracks_within_its_static_error():
     run, _ = _run()
     e = pose_tracking_error(run.box_pose, run.box_pose_planned)
-    # The stroke controller's force feedback leaves k_f·F/k_p ≈ 2 mm of stroke against the
-    # seal friction, ×11 at the box: measured 16 mm and 9°.
-    assert e["max_position_error_m"] < 0.025
-    assert e["max_yaw_error_rad"] < np.radians(12.0)
-    assert np.abs(run.strokes - run.strokes_planned).max() < 4e-3  # measured 2.6 mm
+    # PD + force feedback alone left k_f·F/k_p ≈ 2 mm of stroke against the seal friction,
+    # ×11 at the box (16 mm, 9°); the friction feedforward and the integral (k_i = 100 in the
+    # scenario) take it to 0.29 mm of stroke, 1.7 mm and 1.4° at the box (measured).
+    assert e["max_position_error_m"] < 3e-3
+    assert e["max_yaw_error_rad"] < np.radians(2.0)
+    assert np.abs(run.strokes - run.strokes_planned).max() < 0.5e-3
     assert np.all((run.strokes >= 0.0) & (run.strokes <= 0.150))
     assert np.all(run.air_mass_supplied[:, -1] > 0.0)
 

@@ -20,8 +20,10 @@ from pydrake.multibody.tree import PrismaticJoint, RevoluteJoint, SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
+    Adder,
     ConstantVectorSource,
     Demultiplexer,
+    TrajectorySource,
     LogVectorOutput,
     Multiplexer,
 )
@@ -446,7 +448,8 @@ def test_linkage_ports():
 
 def test_controller_law_and_saturation():
     n = 3
-    controller = StrokeController(StrokeControllerGains(k_p=30, k_d=2, k_ff=0.2, k_f=2.5e-3),
+    controller = StrokeController(StrokeControllerGains(k_p=30, k_d=2, k_ff=0.2, k_f=2.5e-3,
+                                                        k_i=100.0, integral_limit=0.3),
                                   PARAMS, n)
     assert [controller.get_input_port(i).get_name() for i in range(3)] == [
         "desired_state", "estimated_state", "chamber_pressures"]
@@ -457,10 +460,28 @@ def test_controller_law_and_saturation():
     _fixed(controller, context, desired_state=np.concatenate([q_star, q_star_dot]),
            estimated_state=np.concatenate([q, q_dot]), chamber_pressures=np.concatenate([p1, p2]))
     force = p1 * CYL.cap_area - p2 * CYL.annulus_area - AIR.atmospheric_pressure * CYL.rod_area
-    law = 30 * (q_star - q) + 2 * (q_star_dot - q_dot) + 0.2 * q_star_dot - 2.5e-3 * force
+    # The seal friction the reference velocity needs (F_c·tanh(q̇*/v_s) + b·q̇*, φ = 1).
+    force_ff = (CYL.coulomb_friction * np.tanh(q_star_dot / CYL.friction_velocity_scale)
+                + CYL.viscous_friction * q_star_dot)
+    law = (30 * (q_star - q) + 2 * (q_star_dot - q_dot) + 0.2 * q_star_dot
+           - 2.5e-3 * (force - force_ff))
     assert np.abs(law[:2]).max() < 1 and law[2] > 1  # two inside, one saturated
     assert_allclose(controller.GetOutputPort("valve_command").Eval(context),
                     np.clip(law, -1, 1), rtol=1e-12)
+    # The integral z of the error: forward Euler, z ← z + h·e, only within |e| < 2 mm
+    # (cylinder 1's 10 mm is outside), not where the command is saturated the way the error
+    # pushes (cylinder 2: e > 0, u > 1), and bounded by integral_limit / k_i.
+    state = controller.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    assert_allclose(state, [1e-3 * (q_star[0] - q[0]), 0.0, 0.0], rtol=1e-12)
+    context.SetDiscreteState(0, [0.01, -0.01, 0.0])
+    u_i = 100.0 * np.array([0.01, -0.01, 0.0])
+    assert_allclose(controller.GetOutputPort("valve_command").Eval(context),
+                    np.clip(law + u_i, -1, 1), rtol=1e-12)
+    bound = 0.3 / 100.0
+    context.SetDiscreteState(0, [bound, bound, 1e-3])
+    state = controller.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    # e < 0 unwinds; outside the zone and saturated with e > 0 both stay frozen.
+    assert_allclose(state, [bound - 1e-6, bound, 1e-3], rtol=1e-12)
 
 
 @pytest.mark.parametrize("bad", [-0.001, 0.1501, float("nan")])
@@ -476,8 +497,9 @@ def test_stroke_reference_outside_the_stroke_is_rejected(bad):
                                controller.stroke_range)
 
 
-def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5):
-    """Cylinder + controller pushing a mass on a prismatic joint (discrete SAP plant, 1 ms)."""
+def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5, load=0.0):
+    """Cylinder + controller pushing a mass on a prismatic joint (discrete SAP plant, 1 ms),
+    against a constant force `load` [N] pushing the rod in."""
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(H))
     body = plant.AddRigidBody("load", SpatialInertia(mass, np.zeros(3),
@@ -493,7 +515,11 @@ def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5):
     builder.Connect(plant.get_state_output_port(), split.get_input_port())
     builder.Connect(split.get_output_port(0), cylinder.GetInputPort("stroke"))
     builder.Connect(split.get_output_port(1), cylinder.GetInputPort("stroke_velocity"))
-    builder.Connect(cylinder.GetOutputPort("force"), plant.get_actuation_input_port())
+    total = builder.AddSystem(Adder(2, 1))
+    bias = builder.AddSystem(ConstantVectorSource([-load]))
+    builder.Connect(cylinder.GetOutputPort("force"), total.get_input_port(0))
+    builder.Connect(bias.get_output_port(), total.get_input_port(1))
+    builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
     builder.Connect(reference.get_output_port(), controller.GetInputPort("desired_state"))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("estimated_state"))
     builder.Connect(cylinder.GetOutputPort("chamber_pressures"),
@@ -523,9 +549,65 @@ def test_closed_loop_step_settles_on_the_target(mass):
     assert np.ptp(q[late]) < 0.2e-3  # no sustained oscillation
 
 
+def _ramp_on_mass(mass, gains, speed=0.05, t_end=1.5):
+    """As `_step_on_mass`, the reference a ramp q* = 0.05 m + speed·t from rest [m, m/s]."""
+    from pydrake.trajectories import PiecewisePolynomial
+
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(MultibodyPlant(H))
+    body = plant.AddRigidBody("load", SpatialInertia(mass, np.zeros(3),
+                                                     UnitInertia.SolidSphere(0.05)))
+    joint = plant.AddJoint(PrismaticJoint("slide", plant.world_frame(), body.body_frame(),
+                                          [1, 0, 0]))
+    plant.AddJointActuator("cylinder", joint)
+    plant.Finalize()
+    cylinder = builder.AddSystem(PneumaticCylinder(PARAMS, time_step=H))
+    controller = builder.AddSystem(StrokeController(gains, PARAMS))
+    split = builder.AddSystem(Demultiplexer(2, 1))
+    ramp = PiecewisePolynomial.FirstOrderHold([0.0, t_end], [[0.05, 0.05 + speed * t_end]])
+    reference = builder.AddSystem(TrajectorySource(ramp, output_derivative_order=1))
+    builder.Connect(plant.get_state_output_port(), split.get_input_port())
+    builder.Connect(split.get_output_port(0), cylinder.GetInputPort("stroke"))
+    builder.Connect(split.get_output_port(1), cylinder.GetInputPort("stroke_velocity"))
+    builder.Connect(cylinder.GetOutputPort("force"), plant.get_actuation_input_port())
+    builder.Connect(reference.get_output_port(), controller.GetInputPort("desired_state"))
+    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("estimated_state"))
+    builder.Connect(cylinder.GetOutputPort("chamber_pressures"),
+                    controller.GetInputPort("chamber_pressures"))
+    builder.Connect(controller.GetOutputPort("valve_command"),
+                    cylinder.GetInputPort("valve_command"))
+    log = LogVectorOutput(split.get_output_port(0), builder, publish_period=H)
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), [0.05])
+    cylinder.SetChamberPressures(context, *balanced_pressures(PARAMS), 0.05)
+    simulator.AdvanceTo(t_end)
+    found = log.FindLog(simulator.get_context())
+    t = found.sample_times()
+    return t, found.data()[0], 0.05 + speed * t
+
+
+@pytest.mark.parametrize("mass", [20.0, 80.0])
+def test_friction_feedforward_and_integral_remove_the_following_error(mass):
+    # Following a 50 mm/s ramp the seal friction F = F_c·tanh(v/v_s) + b·v = 22 N is a
+    # constant load: PD + force feedback balances it by k_p·e = k_f·F, e = 1.83 mm behind
+    # (closed form); the friction feedforward asks for it without an error, and the
+    # integral takes what is left.
+    friction = CYL.coulomb_friction * np.tanh(0.05 / CYL.friction_velocity_scale) \
+        + CYL.viscous_friction * 0.05
+    old = StrokeControllerGains(k_i=0.0, friction_feedforward=0.0)
+    t, q, q_star = _ramp_on_mass(mass, old)
+    late = t >= 1.0
+    assert_allclose((q_star - q)[late].mean(), 2.5e-3 * friction / 30.0, rtol=0.1)
+    t, q, q_star = _ramp_on_mass(mass, StrokeControllerGains())  # feedforward only
+    assert np.abs(q_star - q)[late].max() < 0.3e-3
+    t, q, q_star = _ramp_on_mass(mass, StrokeControllerGains(k_i=100.0))
+    assert np.abs(q_star - q)[late].max() < 0.3e-3
+
+
 def test_plain_pd_limit_cycles_on_the_heavy_load():
     # Why the force-feedback term: without it the same gains keep oscillating (mm-size).
-    t, q = _step_on_mass(80.0, StrokeControllerGains(k_f=0.0))
+    t, q = _step_on_mass(80.0, StrokeControllerGains(k_f=0.0, k_i=0.0, friction_feedforward=0.0))
     assert np.ptp(q[t >= 1.2]) > 2e-3  # measured 10 mm peak to peak
 
 

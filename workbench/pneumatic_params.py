@@ -111,8 +111,8 @@ class ProportionalValveParams:
 @dataclass
 class StrokeControllerGains:
     """Gains of `StrokeController`,
-    u = clip(k_p·(q* − q) + k_d·(q̇* − q̇) + k_ff·q̇* − k_f·F_p, −1, 1),
-    F_p = p1·A1 − p2·A2 − p_atm·A_rod.
+    u = clip(k_p·e + k_d·ė + k_ff·q̇* − k_f·(F_p − F_ff) + k_i·∫e, −1, 1),   e = q* − q,
+    F_p = p1·A1 − p2·A2 − p_atm·A_rod,  F_ff = φ·(F_c·tanh(q̇*/v_s) + b·q̇*).
 
     Chosen on the drive linearised at mid-stroke (DSBC-32 + MPYE-5-1/8-HF, 6 bar, n = 1.2) and
     checked by simulation on ManGo joints of 0.1–0.3 kg·m² (derivation and poles in
@@ -125,6 +125,17 @@ class StrokeControllerGains:
     # Valve command per newton of measured pneumatic force [1/N]: the acceleration-like
     # feedback that damps the air spring (0 gives the plain PD, which limit-cycles).
     k_f: float = 2.5e-3
+    # Valve command per m·s of integrated stroke error [1/(m·s)]: removes the static error
+    # k_f·F_L/k_p an unmodelled load F_L leaves. Off by default: held at rest against a load
+    # on a light (20 kg) rod it hunts by ~1–2 mm against the steep smoothed friction; the
+    # chapter-2 scenarios, which keep moving, use 100 (box error 3.1 → 1.7 mm).
+    k_i: float = 0.0
+    # |k_i·∫e| ≤ this [-] (anti-windup, with conditional integration at saturation):
+    # k_f·40 N, twice the seal friction.
+    integral_limit: float = 0.1
+    # φ: the fraction of the cylinder's own seal friction at q̇* the force loop asks for [-]
+    # (0 = none, 1 = the modelled F_c·tanh(q̇*/v_s) + b·q̇*).
+    friction_feedforward: float = 1.0
 
 
 @dataclass
@@ -175,11 +186,17 @@ class PneumaticDriveParams:
 
 
 def validate_gains(gains: StrokeControllerGains, prefix: str = "stroke_controller") -> None:
-    """Raises WorkbenchInputError unless k_p > 0 and k_d, k_ff, k_f ≥ 0, all finite."""
+    """Raises WorkbenchInputError unless k_p > 0 and k_d, k_ff, k_f, k_i, integral_limit ≥ 0,
+    friction_feedforward in [0, 1.5], all finite."""
     _positive(f"{prefix}.k_p", gains.k_p, "1/m")
     _check(f"{prefix}.k_d", gains.k_d, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
     _check(f"{prefix}.k_ff", gains.k_ff, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
     _check(f"{prefix}.k_f", gains.k_f, lambda x: x >= 0.0, "finite and ≥ 0 1/N")
+    _check(f"{prefix}.k_i", gains.k_i, lambda x: x >= 0.0, "finite and ≥ 0 1/(m·s)")
+    _check(f"{prefix}.integral_limit", gains.integral_limit, lambda x: 0.0 <= x <= 1.0,
+           "in [0, 1] (a share of the valve command)")
+    _check(f"{prefix}.friction_feedforward", gains.friction_feedforward,
+           lambda x: 0.0 <= x <= 1.5, "in [0, 1.5] (a fraction of the modelled seal friction)")
 
 
 def _check(name: str, value, ok, allowed: str) -> None:

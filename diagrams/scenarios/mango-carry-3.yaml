@@ -19,3 +19,5 @@ robots:
     grasp: [0.0, 0.05, 0.0]
 drive:
   kind: pneumatic
+  stroke_gains:
+    k_i: 100.0   # integral action on the stroke error (workbench/systems/stroke_controller.py)

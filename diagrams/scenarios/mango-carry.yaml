@@ -13,3 +13,5 @@ path:
 robots: []                 # Appendix 1's layout (workbench.planning.cooperative.appendix1_bases)
 drive:
   kind: pneumatic
+  stroke_gains:
+    k_i: 100.0   # integral action on the stroke error (workbench/systems/stroke_controller.py)

@@ -1,8 +1,9 @@
 """Stroke position controller for chapter 2's pneumatic cylinders: PD + velocity feedforward,
-with pressure-force feedback for damping.
+pressure-force feedback for damping, seal-friction feedforward and integral action.
 
-    u = clip(k_p·(q* − q) + k_d·(q̇* − q̇) + k_ff·q̇* − k_f·F_p, −1, 1),
-    F_p = p1·A1 − p2·A2 − p_atm·A_rod   (the pneumatic force, from measured chamber pressures).
+    u = clip(k_p·e + k_d·ė + k_ff·q̇* − k_f·(F_p − F_ff) + k_i·z, −1, 1),   e = q* − q,
+    F_p = p1·A1 − p2·A2 − p_atm·A_rod   (the pneumatic force, from measured chamber pressures),
+    F_ff = φ·(F_c·tanh(q̇*/v_s) + b·q̇*),  ż = e  (with anti-windup).
 
 Why the force term. Linearised about a held stroke (chamber pressures p_i, volumes V_i), the
 valve's flow gains K_qi = ∂ṁ_i/∂u and the air spring k_a = n·Σ p_i·A_i²/V_i give
@@ -32,10 +33,24 @@ Near rest the smoothed Coulomb friction (slope F_c/v_s) and the force term make 
 mode, τ ≈ k_f·(F_c/v_s + b)/k_p ≈ 0.33 s: the stroke converges on q* without oscillating; a
 real seal's stiction would stop it short, within k_f·F_c/k_p ≈ 1.7 mm.
 
-Why no integral term: the valve–chamber pair already integrates (u ≠ 0 keeps the pressures
-changing), so the loop is of type 1 from u to q: with no static load the stroke settles on q*
-exactly. A static load F_L (none on ManGo's horizontal joints) leaves e = k_f·F_L/k_p, the
-price of the proportional force feedback.
+Static error, and what removes it. The valve–chamber pair integrates (u ≠ 0 keeps the
+pressures changing), so with the PD + force feedback alone the loop settles where
+k_p·e = k_f·F_p: any force F the motion needs — seal friction (F_c = 20 N), the load through
+the moment arm — leaves e = k_f·F/k_p (1.7 mm per 20 N), ×11 at ManGo's box. Two practitioner's
+terms remove it (Richer & Hurmuzlu's Part II and most PVA servos use the same pair):
+
+- friction feedforward: the force loop is fed F_p − F_ff with F_ff = φ·(F_c·tanh(q̇*/v_s) +
+  b·q̇*), the cylinder's own modelled seal friction at the reference velocity, so the seal
+  friction no longer needs an error to be overcome;
+- integral action u_I = k_i·∫e dt for what no model gives (the box's friction reflected to the
+  rod, inertia): linearised as above it adds a pole, m·s⁴ + (c + m·K_F·k_f)·s³ +
+  (k_a + K_F·k_d + c·K_F·k_f)·s² + K_F·k_p·s + K_F·k_i = 0; k_i = 100 1/(m·s) puts the slowest
+  pole at −5.7, −5.2, −4.7, −3.4 rad/s for 10, 20, 40, 80 kg (k_i = 300 destabilises 80 kg).
+  Anti-windup: the integrator stops while the command is saturated in the direction the error
+  pushes (conditional integration) and |u_I| ≤ `integral_limit`.
+
+The integral is a discrete state z (size N), z ← z + h·e every `time_step` h (forward Euler:
+the command at step k uses z_k, the error of step k enters z_{k+1}).
 """
 
 from __future__ import annotations
@@ -43,7 +58,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem, NumericParameterIndex
+import math
+
+from pydrake.systems.framework import (
+    BasicVector,
+    Context,
+    DiscreteStateIndex,
+    DiscreteValues,
+    LeafSystem,
+    NumericParameterIndex,
+)
 
 from workbench.errors import bad_value
 from workbench.pneumatic_params import (
@@ -52,7 +76,12 @@ from workbench.pneumatic_params import (
     validate_gains,
 )
 
-_GAIN_NAMES = ("k_p", "k_d", "k_ff", "k_f")
+_INTEGRAL_ZONE = 0.002
+"""[m] The integrator runs only within this stroke error: a large step is the PD's to make
+(integrating its error would only wind up), a static error k_f·F/k_p (1.7 mm per 20 N) is
+inside it."""
+
+_GAIN_NAMES = ("k_p", "k_d", "k_ff", "k_f", "k_i", "integral_limit", "friction_feedforward")
 
 
 def check_stroke_reference(desired_stroke, stroke_range) -> None:
@@ -82,7 +111,8 @@ def _as_list(value, kind, n: int | None, name: str) -> list:
 
 
 class StrokeController(LeafSystem):
-    """PD + velocity-feedforward + force-feedback stroke controller of N cylinders, u ∈ [−1, 1].
+    """PD + velocity feedforward + force feedback (less the seal-friction feedforward) + integral
+    stroke controller of N cylinders, u ∈ [−1, 1] (module docstring).
 
     .. pydrake_system::
 
@@ -103,8 +133,10 @@ class StrokeController(LeafSystem):
       the same name: pressure sensors at the ports).
     - ``valve_command`` u ∈ [−1, 1], size N (`PneumaticCylinder` ``valve_command``).
 
-    Memoryless (no state); direct-feedthrough from all inputs. k_p, k_d, k_ff, k_f are numeric
-    parameters (indices 0–3, size N each), settable per context with `set_gains`.
+    State: the integrated stroke error z [m·s] (discrete, size N, default 0), updated every
+    `time_step`. The output is direct-feedthrough from all inputs. k_p, k_d, k_ff, k_f, k_i,
+    integral_limit, friction_feedforward are numeric parameters (indices 0–6, size N each),
+    settable per context with `set_gains`.
 
     Args:
         gains: one `StrokeControllerGains` for all cylinders, or a sequence of N.
@@ -112,6 +144,7 @@ class StrokeController(LeafSystem):
             `PneumaticDriveParams` for all, or a sequence of N; default the catalogue drive.
         num_cylinders: N when both `gains` and `params` are single.
         stroke_range: (lo, hi) [m] for all, or N pairs; default each cylinder's (0, stroke).
+        time_step: the integrator's update period [s] (the plant's step).
     """
 
     def __init__(
@@ -121,6 +154,7 @@ class StrokeController(LeafSystem):
         num_cylinders: int | None = 1,
         *,
         stroke_range=None,
+        time_step: float = 1e-3,
     ):
         super().__init__()
         gains = StrokeControllerGains() if gains is None else gains
@@ -143,12 +177,20 @@ class StrokeController(LeafSystem):
         if not (np.all(np.isfinite(bounds)) and np.all(bounds[:, 0] < bounds[:, 1])):
             raise bad_value("stroke_range", np.asarray(stroke_range).tolist(),
                             "(lo, hi) [m] with lo < hi, for all or one pair per cylinder")
+        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step)
+                and time_step > 0):
+            raise bad_value("time_step", time_step, "finite and > 0 s")
         self._n = n
+        self._h = float(time_step)
         self._bounds = bounds
         self._lo, self._hi = bounds[:, 0].tolist(), bounds[:, 1].tolist()
         # F_p = p1·A1 − p2·A2 − p_atm·A_rod, per cylinder.
         self._areas = [(p.cylinder.cap_area, p.cylinder.annulus_area,
                         p.air.atmospheric_pressure * p.cylinder.rod_area) for p in params]
+        # Seal friction F_c·tanh(v/v_s) + b·v of each cylinder, for the feedforward.
+        self._friction = [(p.cylinder.coulomb_friction, p.cylinder.friction_velocity_scale,
+                           p.cylinder.viscous_friction) for p in params]
+        self._z_index = self.DeclareDiscreteState(n)
         self._gain_index = {
             name: self.DeclareNumericParameter(BasicVector([getattr(g, name) for g in gains]))
             for name in _GAIN_NAMES
@@ -163,7 +205,11 @@ class StrokeController(LeafSystem):
             prerequisites_of_calc={self._desired_state.ticket(), self._estimated_state.ticket(),
                                    self._chamber_pressures.ticket()}
             | {self.numeric_parameter_ticket(NumericParameterIndex(i))
-               for i in self._gain_index.values()},
+               for i in self._gain_index.values()}
+            | {self.discrete_state_ticket(DiscreteStateIndex(self._z_index))},
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=self._h, offset_sec=0.0, update=self._Update
         )
 
     @property
@@ -187,24 +233,49 @@ class StrokeController(LeafSystem):
                 [getattr(g, name) for g in gains]
             )
 
-    def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
-        n = self._n
-        desired = self._desired_state.Eval(context).tolist()
-        estimated = self._estimated_state.Eval(context).tolist()
-        pressures = self._chamber_pressures.Eval(context).tolist()
-        k_p, k_d, k_ff, k_f = (context.get_numeric_parameter(i).get_value().tolist()
-                               for i in self._gain_index.values())
-        command = [0.0] * n
+    def _gains(self, context: Context) -> list[list[float]]:
+        return [context.get_numeric_parameter(i).get_value().tolist()
+                for i in self._gain_index.values()]
+
+    def law(self, desired: list, estimated: list, pressures: list, gains: list, z: list):
+        """(u, z_next): the clipped commands and the integrator after one step, as lists
+        (the scalar kernel shared with `PneumaticJointDrive`; arguments as the input ports,
+        `gains` the 7 lists of `_GAIN_NAMES`, `z` the state)."""
+        n, h = self._n, self._h
+        k_p, k_d, k_ff, k_f, k_i, limit, phi = gains
+        command, z_next = [0.0] * n, list(z)
         for i in range(n):
             q_star, q_star_dot = desired[i], desired[n + i]
             if not self._lo[i] <= q_star <= self._hi[i]:  # also catches NaN
                 check_stroke_reference(desired[:n], self._bounds)
             a1, a2, atm_rod = self._areas[i]
             force = pressures[i] * a1 - pressures[n + i] * a2 - atm_rod
-            u = (k_p[i] * (q_star - estimated[i]) + k_d[i] * (q_star_dot - estimated[n + i])
-                 + k_ff[i] * q_star_dot - k_f[i] * force)
+            f_c, v_s, b = self._friction[i]
+            force_ff = phi[i] * (f_c * math.tanh(q_star_dot / v_s) + b * q_star_dot)
+            e = q_star - estimated[i]
+            u_i = k_i[i] * z[i]
+            u = (k_p[i] * e + k_d[i] * (q_star_dot - estimated[n + i]) + k_ff[i] * q_star_dot
+                 - k_f[i] * (force - force_ff) + u_i)
             command[i] = min(max(u, -1.0), 1.0)
-        output.SetFromVector(command)
+            # Anti-windup: no integration while saturated the way the error pushes; the
+            # integral's share of the command stays within ±integral_limit.
+            if k_i[i] > 0.0 and abs(e) < _INTEGRAL_ZONE and not (
+                    (u > 1.0 and e > 0.0) or (u < -1.0 and e < 0.0)):
+                bound = limit[i] / k_i[i]
+                z_next[i] = min(max(z[i] + h * e, -bound), bound)
+        return command, z_next
+
+    def _evaluate(self, context: Context):
+        return self.law(self._desired_state.Eval(context).tolist(),
+                        self._estimated_state.Eval(context).tolist(),
+                        self._chamber_pressures.Eval(context).tolist(), self._gains(context),
+                        context.get_discrete_state(self._z_index).get_value().tolist())
+
+    def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self._evaluate(context)[0])
+
+    def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        discrete_state.get_mutable_vector(self._z_index).SetFromVector(self._evaluate(context)[1])
 
 
 __all__ = ["StrokeController", "check_stroke_reference"]
