@@ -21,6 +21,8 @@ _MODULES = [
     "studies.mango_workspace",
     "studies.mango_carry",
     "studies.mango_sweep",
+    "studies.snake_tunnel",
+    "studies.snake_links",
 ]
 
 

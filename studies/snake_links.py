@@ -1,0 +1,321 @@
+"""Study `snake-links`: how the drive torque and the clearance depend on the number of links n
+and the circles' radius r (chapter 3, 3.2–3.3; claims C7, C9 at the lab scale).
+
+Lab scale: links of l = 0.1 m and m = 0.15 kg (scenario `snake-tunnel-lab`, its folded start,
+tip time law and carriage), Appendix 2's tunnel, n = 5 … 25 × the nine radii of
+`appendix2_radii(0.1)` (0.051 … 0.067 m). Every case keeps the scenario's traverse_time, so
+the tip covers about the same path (fold + tunnel) at about the same speed for every n.
+
+Per case the peak torque is the arm's inverse dynamics along the planned FTL reference,
+τ = M(q)q̈* + C(q, q̇*)q̇* − τ_g(q) (Drake's CalcInverseDynamics on the plant's arm, q, q̇*, q̈*
+from `follow_the_leader_rates` at every reference sample): exactly what the computed-torque
+drive applies when it tracks the plan, without the cost of a simulation. Both gravity
+assumptions are computed (in-plane along −y: φ1 … φn carry the weight; normal along −z: ψ1
+does). A few cases (VALIDATE) are also simulated, and their simulated peaks are compared with
+the inverse-dynamics ones. Clearance: the plan's least centre-line distance of any link to any
+wall, and the surface clearance it implies (− ρ − w/2 of the capsules and fins).
+
+Cases the planner rejects (a fold that cannot clear the walls, an arm that does not fit) are
+recorded as failed cases with their message (`cases.csv`, `errors.txt`), not raised.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from workbench.claims import ClaimResult
+from workbench.outputs import atomic_directory, provenance, write_json
+from workbench.planning.tangent_arc import appendix2_radii
+from workbench.snake_metrics import KGF, inverse_dynamics_torques, peak_efforts
+from workbench.sweeps import CaseList, CaseResult, run_sweep
+
+NAME = "snake-links"
+DESCRIPTION = "3.2-3.3: peak torque and clearance vs link count n = 5..25 and radius r (lab scale)"
+SCENARIO = "snake-tunnel-lab"
+LINKS = tuple(range(5, 26))
+QUICK_LINKS = (5, 7, 25)
+RADIUS_INDICES = tuple(range(9))
+QUICK_RADIUS_INDICES = (0, 3, 8)
+GRAVITIES = ("in_plane", "normal")
+#: (n, radius index) also simulated, to show the inverse dynamics is what the drive applies.
+VALIDATE = ((5, 3), (25, 3), (15, 0))
+QUICK_VALIDATE = ((7, 3),)
+BOUND_N_M = 0.45 * KGF  # C9, lab arm: 45 kgf·cm
+
+
+def _radius(index: int) -> float:
+    return float(appendix2_radii(0.1)[index])
+
+
+def _control_plant(scenario, gravity: str):
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from workbench.snake_model import AddSnake
+
+    plant = MultibodyPlant(0.0)
+    snake = AddSnake(plant, link_lengths=scenario.arm.lengths(), link_masses=scenario.arm.masses(),
+                     link_radius=scenario.arm.link_radius, carriage_mass=scenario.arm.carriage_mass,
+                     contact=None)
+    g = {"in_plane": [0.0, -1.0, 0.0], "normal": [0.0, 0.0, -1.0]}[gravity]
+    plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_magnitude * np.array(g))
+    plant.Finalize()
+    return plant, snake.joint_names
+
+
+def case(params: dict) -> CaseResult:
+    """One (n, r): plan, inverse dynamics under both gravities (and a simulation if asked)."""
+    from diagrams import get_scenario
+    from diagrams.snake_tunnel import PlanSnakePath
+
+    entry = get_scenario(SCENARIO)
+    n, radius = int(params["links"]), float(params["radius"])
+    overrides = {**json.loads(params["overrides"]), "arm.links": n, "path.radius": radius}
+    scenario = entry.load(overrides)
+    plan = PlanSnakePath(scenario)  # raises on a rejected (n, r): a failed case
+    inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
+    metrics = {"folded_start": bool(plan.folded),
+               "planned_centerline_clearance_m": plan.planned_clearance,
+               "planned_surface_clearance_m": plan.planned_clearance - inflation,
+               "peak_tip_speed_m_per_s": plan.peak_tip_speed,
+               "tip_travel_m": plan.s_end - plan.s_start}
+    for gravity in GRAVITIES:
+        plant, names = _control_plant(scenario, gravity)
+        tau = inverse_dynamics_torques(plant, plan.q, plan.v, plan.a)
+        peaks = peak_efforts(plan.times, tau, names)
+        revolute = [k for k in names if not k.startswith("carriage")]
+        worst = max(revolute, key=lambda k: peaks[k]["N_m"])
+        metrics[f"peak_{gravity}_N_m"] = peaks[worst]["N_m"]
+        metrics[f"peak_{gravity}_kgf_cm"] = peaks[worst]["kgf_cm"]
+        metrics[f"peak_{gravity}_joint"] = worst
+        metrics[f"peak_{gravity}_carriage_N"] = max(peaks[k]["N"] for k in names[:2])
+    if params.get("simulate"):
+        for gravity in GRAVITIES:
+            run, _ = entry.simulate(entry.load({**overrides, "gravity": gravity}))
+            stepped = run.t > 0
+            revolute = np.abs(run.torque[stepped, 2:]).max()
+            metrics[f"sim_peak_{gravity}_N_m"] = float(revolute)
+            metrics[f"sim_vs_id_{gravity}_rel"] = float(
+                abs(revolute - metrics[f"peak_{gravity}_N_m"]) / metrics[f"peak_{gravity}_N_m"])
+            metrics[f"sim_min_clearance_{gravity}_m"] = float(run.clearance.min())
+            metrics[f"sim_max_contact_force_{gravity}_N"] = run.max_contact_force
+    return CaseResult(metrics=metrics)
+
+
+def _cases(quick: bool) -> tuple[list[dict], list[str]]:
+    links = QUICK_LINKS if quick else LINKS
+    radii = QUICK_RADIUS_INDICES if quick else RADIUS_INDICES
+    validate = set(QUICK_VALIDATE if quick else VALIDATE)
+    cases, ids = [], []
+    for n in links:
+        for i in radii:
+            cases.append({"links": n, "radius": _radius(i), "radius_index": i + 1,
+                          "simulate": (n, i) in validate})
+            ids.append(f"n{n}_r{i + 1}")
+    return cases, ids
+
+
+def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
+        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+    from diagrams import get_scenario
+    from workbench.scenario_io import scenario_to_dict
+
+    settings = dict(overrides or {})
+    base = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    cases, ids = _cases(quick)
+    with atomic_directory(out_dir) as tmp:
+        result = run_sweep(case, CaseList(cases, ids), tmp, executor=executor, workers=workers,
+                           dask=dask, fixed={"overrides": json.dumps(settings)},
+                           progress=progress, label=NAME)
+        rows = {}
+        for r in result.records:
+            row = {k: v for k, v in r.params.items() if k != "overrides"}
+            row.update(status=r.status, **r.metrics)
+            if not r.ok:
+                row["error"] = r.error
+            rows[r.id] = row
+        ok = [x for x in rows.values() if x["status"] == "ok"]
+        summary = {
+            "study": NAME,
+            "quick": quick,
+            "scenario": SCENARIO,
+            "parameters": scenario_to_dict(base),
+            "method": "peak |τ| of the revolute joints by inverse dynamics along the planned FTL "
+                      "reference (computed-torque drive on an exact model), every reference sample",
+            "gravity_settings": {
+                "in_plane": f"{base.gravity_magnitude:g} m/s² in the arm's plane, along −y",
+                "normal": f"{base.gravity_magnitude:g} m/s² normal to the arm's plane, along −z"},
+            "links": sorted({x["links"] for x in rows.values()}),
+            "radii_m": sorted({x["radius"] for x in rows.values()}),
+            "bound_N_m": BOUND_N_M,
+            "counts": {"cases": len(rows), "ok": len(ok), "failed": len(rows) - len(ok)},
+            "failed": {i: x["error"] for i, x in rows.items() if x["status"] != "ok"},
+            "headline": _headline(ok),
+            "validation": _validation(ok),
+            "cases": rows,
+            "provenance": provenance(),
+        }
+        if ok:
+            _plots(tmp, ok, base)
+        write_json(tmp / "summary.json", summary)
+    return summary
+
+
+def _headline(ok: list[dict]) -> dict:
+    if not ok:
+        return {}
+    out = {}
+    for gravity in GRAVITIES:
+        key = f"peak_{gravity}_N_m"
+        ns = {x["links"] for x in ok}
+        within = [n for n in ns if all(x[key] <= BOUND_N_M for x in ok if x["links"] == n)]
+        worst = max(ok, key=lambda x: x[key])
+        best = min(ok, key=lambda x: x[key])
+        out[gravity] = {
+            "max_links_within_45_kgf_cm_every_radius": max(within) if within else None,
+            "largest": {"links": worst["links"], "radius_m": worst["radius"],
+                        "kgf_cm": worst[f"peak_{gravity}_kgf_cm"], "joint": worst[f"peak_{gravity}_joint"]},
+            "smallest": {"links": best["links"], "radius_m": best["radius"],
+                         "kgf_cm": best[f"peak_{gravity}_kgf_cm"], "joint": best[f"peak_{gravity}_joint"]},
+            "links_7": {f"{x['radius']:.3f}": x[f"peak_{gravity}_kgf_cm"] for x in ok if x["links"] == 7},
+        }
+    clear = [x["planned_centerline_clearance_m"] for x in ok]
+    out["min_planned_centerline_clearance_m"] = min(clear)
+    out["clearance_by_radius_m"] = {f"{x['radius']:.3f}": x["planned_centerline_clearance_m"]
+                                    for x in sorted(ok, key=lambda x: x["links"])}
+    return out
+
+
+def _validation(ok: list[dict]) -> list[dict]:
+    out = []
+    for x in ok:
+        if not x.get("simulate"):
+            continue
+        out.append({"links": x["links"], "radius_m": x["radius"],
+                    **{k: x[k] for k in x if k.startswith("sim_")},
+                    **{f"peak_{g}_N_m": x[f"peak_{g}_N_m"] for g in GRAVITIES}})
+    return out
+
+
+def _plots(folder: Path, ok: list[dict], base) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    radii = sorted({x["radius"] for x in ok})
+    links = sorted({x["links"] for x in ok})
+    table = {(x["links"], x["radius"]): x for x in ok}
+    colors = plt.cm.viridis(np.linspace(0, 0.9, len(radii)))
+    arm = f"l = {base.arm.link_length:g} m, m = {base.arm.link_mass:g} kg per link"
+
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    for ax, gravity in zip(axes, GRAVITIES):
+        for c, r in zip(colors, radii):
+            ns = [n for n in links if (n, r) in table]
+            ax.plot(ns, [table[(n, r)][f"peak_{gravity}_kgf_cm"] for n in ns], "-o", ms=3,
+                    color=c, label=f"r = {r:.3f} m")
+        ax.axhline(45.0, color="k", ls="--", label="45 kgf·cm (C9)")
+        ax.set_xlabel("links n")
+        ax.set_ylabel("peak |τ| [kgf·cm]")
+        ax.set_yscale("log")
+        ax.set_title(f"gravity {gravity}", fontsize=9)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6)
+    fig.suptitle(f"Peak drive torque vs link count (inverse dynamics along the plan; {arm})", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(folder / "peak_torque_vs_links.png", dpi=100)
+    plt.close(fig)
+
+    few = [n for n in (5, 7, 10, 15, 20, 25) if n in links] or links[:4]
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    for k, n in enumerate(few):
+        rs = [r for r in radii if (n, r) in table]
+        for gravity, style in zip(GRAVITIES, ("-o", ":s")):
+            ax.plot(rs, [table[(n, r)][f"peak_{gravity}_kgf_cm"] for r in rs], style, ms=3,
+                    color=f"C{k}", label=f"n = {n}, gravity {gravity}")
+    ax.axhline(45.0, color="k", ls="--", label="45 kgf·cm (C9)")
+    ax.set_xlabel("r [m]")
+    ax.set_ylabel("peak |τ| [kgf·cm]")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=6, ncol=2)
+    ax.set_title(f"Peak drive torque vs radius ({arm})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(folder / "peak_torque_vs_radius.png", dpi=100)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    inflation = base.arm.link_radius + base.tunnel.wall_thickness / 2
+    for k, n in enumerate(few):
+        rs = [r for r in radii if (n, r) in table]
+        ax.plot(rs, [table[(n, r)]["planned_centerline_clearance_m"] * 1e3 for r in rs], "-o",
+                ms=3, color=f"C{k}", label=f"n = {n}, centre line")
+    rs = [r for r in radii if (few[0], r) in table]
+    ax.plot(rs, [table[(few[0], r)]["planned_surface_clearance_m"] * 1e3 for r in rs], "k--",
+            label=f"surface (centre line − {inflation * 1e3:g} mm), n = {few[0]}")
+    ax.set_xlabel("r [m]")
+    ax.set_ylabel("least clearance of the plan [mm]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("Least link–wall clearance vs radius (Appendix 2 tunnel)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(folder / "clearance_vs_radius.png", dpi=100)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+    for ax, gravity in zip(axes, GRAVITIES):
+        grid = np.full((len(links), len(radii)), np.nan)
+        for i, n in enumerate(links):
+            for j, r in enumerate(radii):
+                if (n, r) in table:
+                    grid[i, j] = table[(n, r)][f"peak_{gravity}_kgf_cm"]
+        image = ax.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="magma",
+                          extent=[-0.5, len(radii) - 0.5, -0.5, len(links) - 0.5])
+        if len(links) > 1 and len(radii) > 1:
+            ax.contour(np.arange(len(radii)), np.arange(len(links)), grid, levels=[45.0],
+                       colors="cyan", linewidths=1.5)
+        ax.set_xticks(range(len(radii)))
+        ax.set_xticklabels([f"{r:.3f}" for r in radii], rotation=45, fontsize=7)
+        ax.set_yticks(range(len(links)))
+        ax.set_yticklabels(links, fontsize=7)
+        ax.set_xlabel("r [m]")
+        ax.set_ylabel("links n")
+        ax.set_title(f"log10 peak |τ| [kgf·cm], gravity {gravity} (cyan: 45 kgf·cm)", fontsize=9)
+        fig.colorbar(image, ax=ax)
+    fig.tight_layout()
+    fig.savefig(folder / "peak_torque_heatmap.png", dpi=100)
+    plt.close(fig)
+
+
+def claims(summary: dict) -> list[ClaimResult]:
+    h = summary["headline"]
+    if not h:
+        return []
+    parts = []
+    for gravity in GRAVITIES:
+        g = h[gravity]
+        seven = ", ".join(f"{v:.1f}" for v in g["links_7"].values())
+        parts.append(
+            f"gravity {gravity}: n = 7 needs {seven} kgf·cm over r = "
+            f"{', '.join(g['links_7'])} m; the largest n within 45 kgf·cm at every r is "
+            f"{g['max_links_within_45_kgf_cm_every_radius']}; peak {g['largest']['kgf_cm']:.0f} kgf·cm at "
+            f"n = {g['largest']['links']}, r = {g['largest']['radius_m']:.3f} m "
+            f"({g['largest']['joint']})")
+    checks = summary["validation"]
+    agreement = max((v for c in checks for k, v in c.items() if k.startswith("sim_vs_id")), default=None)
+    counts = summary["counts"]
+    text = "; ".join(parts) + (
+        f". {counts['ok']} of {counts['cases']} (n, r) planned ({counts['failed']} rejected); "
+        f"least planned centre-line clearance {h['min_planned_centerline_clearance_m'] * 1e3:.1f} mm")
+    if agreement is not None:
+        text += f"; simulated peaks match the inverse dynamics within {agreement:.2%}"
+    return [ClaimResult(
+        claim="C9", holds=None, ours=text,
+        links=[f"{NAME}/peak_torque_heatmap.png", f"{NAME}/peak_torque_vs_links.png",
+               f"{NAME}/clearance_vs_radius.png", f"{NAME}/summary.json"],
+        note="The lab bound (45 kgf·cm) is a statement about 7 links; this sweep shows how fast "
+        "it is lost with n: the folded start holds the whole arm horizontal, m·g·l·n²/2 at the "
+        "base, so the peak grows about as n². Same tip time law for every n (the scenario's).")]

@@ -1,0 +1,555 @@
+"""Study `snake-tunnel`: chapter 3.3 — the arm follows the tunnel planner's path (Fig. 3.6–3.9),
+claims C7, C8, C9.
+
+Runs, on the sweep engine: both scenarios (`snake-tunnel-lab`: 7 × 0.1 m × 0.15 kg through the
+Appendix 2 tunnel; `snake-tunnel-um`: 17 × 1 m × 1.5 kg through the tunnel ×10) × both gravity
+assumptions (`gravity: in_plane`, along −y in the arm's plane, loading φ1 … φn; `normal`,
+along −z, loading ψ1 only) × both starts (`path.fold: true`, the arm lying straight and
+horizontal beside the mouth and folding in; `false`, the arm on a straight lead-in below the
+mouth, in line with the tunnel's first stretch). Quick: the lab arm, folded, both gravities.
+
+Per run (`<id>_*.png`, `series/<id>.csv`, `jumps_<id>.csv`):
+
+* keyframes of the arm in the tunnel (walls, planned path, the arm at 8 instants);
+* joint angles, velocities, accelerations (the reference q̈* from the exact geometry, and the
+  simulated one by differencing the logged velocities), drive torques, clearance over time;
+* metrics (workbench.snake_metrics): least clearance of the link surfaces (Drake's distance
+  query) and of the link centre lines, largest contact force, tip tracking error, peak |τ| per
+  joint in N·m and kgf·m (and the carriage forces in N) from the simulation and from inverse
+  dynamics along the reference; every acceleration jump (time, joint point, the pieces of the
+  path it passes between, |Δp̈| against its closed form, Δq̈, the torque jump M·Δq̈); continuity
+  of q and q̇ (largest step between samples against max|q̇|·Δt, max|q̈|·Δt), and how the
+  reference's largest steps change when its sampling period is divided by REFINE.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from workbench.claims import ClaimResult
+from workbench.outputs import atomic_directory, provenance, write_csv, write_json
+from workbench.snake_metrics import (
+    KGF,
+    clearance_summary,
+    exact_jumps,
+    find_jumps,
+    horizontal_static_torques,
+    inverse_dynamics_torques,
+    peak_efforts,
+    step_continuity,
+)
+from workbench.sweeps import CaseList, CaseResult, run_sweep
+
+NAME = "snake-tunnel"
+DESCRIPTION = "3.3: the arm through the tunnel, both arms x gravities x starts (Fig. 3.6-3.9), claims C7-C9"
+SCENARIOS = {"lab": "snake-tunnel-lab", "um": "snake-tunnel-um"}
+GRAVITIES = ("in_plane", "normal")
+STARTS = {"folded": True, "straight": False}
+#: The dissertation's drive bounds (C9) [N·m]: 45 kgf·cm for the lab arm, 60 kgf·m for the UM arm.
+BOUNDS_N_M = {"lab": 0.45 * KGF, "um": 60.0 * KGF}
+BOUND_TEXT = {"lab": "≤ 45 kgf·cm", "um": "< 60 kgf·m"}
+KEYFRAMES = 8
+#: The reference is re-planned with its period divided by this to see what continuity means:
+#: steps of q, q̇ shrink with the period, the jumps of q̈ do not.
+REFINE = 4
+#: find_jumps threshold on q̈*, relative to max|q̈*| of the run.
+JUMP_THRESHOLD = 1e-3
+
+
+def _runs(quick: bool) -> list[tuple[str, dict]]:
+    scales = ("lab",) if quick else tuple(SCENARIOS)
+    starts = ("folded",) if quick else tuple(STARTS)
+    return [(f"{scale}_{start}_{gravity}", {"scale": scale, "start": start, "gravity": gravity})
+            for scale in scales for start in starts for gravity in GRAVITIES]
+
+
+def _load(params: dict, overrides: dict):
+    from diagrams import get_scenario
+
+    entry = get_scenario(SCENARIOS[params["scale"]])
+    settings = {**overrides, "gravity": params["gravity"], "path.fold": STARTS[params["start"]]}
+    return entry, entry.load(settings)
+
+
+def case(params: dict) -> CaseResult:
+    """One run; module-level so sweep workers can import it."""
+    entry, scenario = _load(params, json.loads(params["overrides"]))
+    run, built = entry.simulate(scenario)
+    plan = built.plan
+    names = run.joint_names
+    control = built.station.control_plant
+    # Inverse dynamics along the whole reference (every reference sample, finer than the log).
+    tau_id = inverse_dynamics_torques(control, plan.q, plan.v, plan.a)
+    at_log = np.searchsorted(plan.times, run.t - 1e-9)
+    stepped = run.t > 0  # the net actuation reads 0 before the first step
+    metrics = {"gravity_label": run.gravity, "folded_start": bool(plan.folded),
+               "links": scenario.arm.links, "radius_m": plan.radius,
+               "peak_tip_speed_m_per_s": plan.peak_tip_speed,
+               "max_contact_force_N": run.max_contact_force,
+               "max_tip_error_m": float(run.tip_error.max()),
+               "planned_centerline_clearance_m": plan.planned_clearance}
+    joints = _joint_points(run.q, plan.link_lengths)
+    inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
+    metrics.update(clearance_summary(run.t, run.clearance, joints, plan.walls, inflation,
+                                     saturation=plan.tunnel_width))
+    for source, t, effort in (("sim", run.t[stepped], run.torque[stepped]),
+                              ("id", plan.times, tau_id)):
+        for name, peak in peak_efforts(t, effort, names).items():
+            for unit, value in peak.items():
+                metrics[f"peak_{source}_{name}_{unit}"] = value
+    # Sim against inverse dynamics, revolute joints, relative to the run's peak |τ|: the
+    # pointwise difference (feedback transients after the jumps) and the difference of peaks.
+    sim_rev, id_rev = run.torque[stepped, 2:], tau_id[at_log][stepped, 2:]
+    peak_id = float(np.abs(tau_id[:, 2:]).max())
+    metrics["sim_vs_id_max_over_peak"] = float(np.abs(sim_rev - id_rev).max() / peak_id)
+    metrics["sim_vs_id_peak_rel"] = float(abs(np.abs(sim_rev).max() - peak_id) / peak_id)
+    static = horizontal_static_torques(plan.link_lengths, scenario.arm.masses(),
+                                       scenario.gravity_magnitude)
+    metrics["horizontal_static_base_N_m"] = float(static[0])
+    a_sim = np.gradient(run.v, run.t, axis=0)
+    for what, x, rate in (("q", run.q, run.v), ("v", run.v, run.a_desired)):
+        c = step_continuity(run.t, x[:, 3:], rate[:, 3:])  # φ1 … φn (ψ1 is held at 0)
+        metrics[f"sim_{what}_step_ratio"] = c["worst_ratio"]
+    metrics["sim_wall_time_s"] = run.wall_time
+    series = run.columns()
+    for j, name in enumerate(names):
+        series[f"a_sim_{name}"] = a_sim[:, j]
+        series[f"torque_id_{name}"] = tau_id[at_log, j]
+    return CaseResult(metrics=metrics, series=series)
+
+
+def _joint_points(q: np.ndarray, link_lengths: np.ndarray) -> np.ndarray:
+    from workbench.kinematics.snake import forward_kinematics_planar
+
+    return forward_kinematics_planar(q[:, 3:], link_lengths, base=q[:, :2])
+
+
+def _mass_matrix_function(scenario):
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from workbench.snake_model import AddSnake
+
+    plant = MultibodyPlant(0.0)
+    AddSnake(plant, link_lengths=scenario.arm.lengths(), link_masses=scenario.arm.masses(),
+             link_radius=scenario.arm.link_radius, carriage_mass=scenario.arm.carriage_mass,
+             contact=None)
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+
+    def mass_matrix(q):
+        plant.SetPositions(context, q)
+        return plant.CalcMassMatrix(context)
+
+    return mass_matrix
+
+
+def plan_analysis(scenario) -> tuple[object, list[dict], dict]:
+    """The plan of one run, its exact acceleration jumps, and the continuity of its reference
+    at the scenario's sampling period and at 1/REFINE of it."""
+    import dataclasses
+
+    from diagrams.snake_tunnel import PlanSnakePath
+
+    plan = PlanSnakePath(scenario)
+    events = exact_jumps(plan.path, plan.link_lengths, plan.times, plan.s_tip,
+                         plan.motion.solution.arc_lengths,
+                         mass_matrix=_mass_matrix_function(scenario))
+    period = scenario.motion.reference_period
+    fine = dataclasses.replace(
+        scenario, motion=dataclasses.replace(scenario.motion, reference_period=period / REFINE))
+    fine_plan = PlanSnakePath(fine)
+    revolute = slice(3, None)
+    continuity = {"reference_period_s": period, "refine": REFINE}
+    steps = {}
+    for label, p in (("coarse", plan), ("fine", fine_plan)):
+        for what, x, rate in (("q", p.q, p.v), ("v", p.v, p.a)):
+            c = step_continuity(p.times, x[:, revolute], rate[:, revolute])
+            steps[(label, what)] = c
+            continuity[f"{what}_{label}_step_ratio"] = c["worst_ratio"]
+        steps[(label, "a")] = float(np.abs(np.diff(p.a[:, revolute], axis=0)).max())
+    for what in ("q", "v"):
+        continuity[f"{what}_largest_step"] = float(steps[("coarse", what)]["largest_step"].max())
+        continuity[f"{what}_largest_step_fine"] = float(steps[("fine", what)]["largest_step"].max())
+        continuity[f"{what}_step_shrink"] = (continuity[f"{what}_largest_step"]
+                                             / continuity[f"{what}_largest_step_fine"])
+    continuity["a_largest_step"] = steps[("coarse", "a")]
+    continuity["a_largest_step_fine"] = steps[("fine", "a")]
+    continuity["a_step_shrink"] = steps[("coarse", "a")] / steps[("fine", "a")]
+    # Jumps seen in the sampled reference (independent of the geometry) against the exact ones.
+    a = plan.a[:, revolute]
+    detected = find_jumps(plan.times, a, JUMP_THRESHOLD * np.abs(a).max())
+    intervals = {e["sample_interval"] for e in events}
+    matched = [d for d in detected if {d["interval"] - 1, d["interval"], d["interval"] + 1} & intervals]
+    continuity["sampled_jumps_detected"] = len(detected)
+    continuity["sampled_jumps_at_exact_events"] = len(matched)
+    return plan, events, continuity
+
+
+def _jump_summary(events: list[dict], names: list[str]) -> dict:
+    if not events:
+        return {"count": 0}
+    by_kind: dict[str, int] = {}
+    for e in events:
+        by_kind[e["kind"]] = by_kind.get(e["kind"], 0) + 1
+    error = max(abs(e["point_jump_m_per_s2"] - e["predicted_point_jump_m_per_s2"]) for e in events)
+    largest_point = max(events, key=lambda e: e["point_jump_m_per_s2"])
+    largest_joint = max(events, key=lambda e: abs(e["largest_joint_jump_rad_per_s2"]))
+    largest_torque = max(events, key=lambda e: abs(e.get("largest_torque_jump_N_m", 0.0)))
+    tips = [e for e in events if e["joint_point_name"].endswith("(tip)") and e["kind"] == "segment→arc"]
+
+    def brief(e):
+        keys = ("time_s", "joint_point_name", "transition", "joint_speed_m_per_s",
+                "point_jump_m_per_s2", "predicted_point_jump_m_per_s2", "largest_joint",
+                "largest_joint_jump_rad_per_s2", "largest_torque_joint", "largest_torque_jump_N_m")
+        return {k: e[k] for k in keys if k in e}
+
+    return {
+        "count": len(events),
+        "by_kind": by_kind,
+        "closed_form_max_error_m_per_s2": error,
+        "largest_point_jump": brief(largest_point),
+        "largest_joint_jump": brief(largest_joint),
+        "largest_torque_jump": brief(largest_torque),
+        "tip_segment_to_arc": [brief(e) for e in tips],
+    }
+
+
+def _jump_columns(events: list[dict], names: list[str]) -> dict:
+    columns = {k: np.array([e[k] for e in events], float) for k in (
+        "time_s", "joint_point", "break_s", "joint_speed_m_per_s", "point_jump_m_per_s2",
+        "predicted_point_jump_m_per_s2", "link_ahead_angle_rad", "largest_joint_jump_rad_per_s2",
+        "largest_torque_jump_N_m")}
+    for j, name in enumerate(names):
+        columns[f"delta_qddot_{name}"] = np.array([e["delta_qddot"][j] for e in events])
+        columns[f"delta_torque_{name}"] = np.array([e["delta_torque"][j] for e in events])
+    return columns
+
+
+def _run_summary(record, scenario, plan, events, continuity) -> dict:
+    m = record.metrics
+    names = ["carriage_x", "carriage_y", "psi1"] + [f"phi{k}" for k in range(1, scenario.arm.links + 1)]
+    revolute = names[2:]
+
+    def peaks(source):
+        return {
+            "N_m": {k: m[f"peak_{source}_{k}_N_m"] for k in revolute},
+            "kgf_m": {k: m[f"peak_{source}_{k}_kgf_m"] for k in revolute},
+            "kgf_cm": {k: m[f"peak_{source}_{k}_kgf_cm"] for k in revolute},
+            "time_s": {k: m[f"peak_{source}_{k}_time_s"] for k in revolute},
+            "carriage_N": {k: m[f"peak_{source}_{k}_N"] for k in names[:2]},
+        }
+
+    sim = peaks("sim")
+    worst = max(revolute, key=lambda k: sim["N_m"][k])
+    return {
+        "scenario": SCENARIOS[record.params["scale"]],
+        "scale": record.params["scale"],
+        "start": record.params["start"],
+        "gravity": m["gravity_label"],
+        "parameters": _scenario_dict(scenario),
+        "clearance": {k: m[k] for k in (
+            "min_surface_clearance_m", "t_min_surface_clearance_s", "min_centerline_clearance_m",
+            "t_min_centerline_clearance_s", "link_at_min_centerline", "inflation_m",
+            "surface_vs_centerline_max_difference_m", "planned_centerline_clearance_m")},
+        "max_contact_force_N": m["max_contact_force_N"],
+        "max_tip_error_m": m["max_tip_error_m"],
+        "peak_tip_speed_m_per_s": m["peak_tip_speed_m_per_s"],
+        "peak_torque": sim,
+        "peak_torque_inverse_dynamics": peaks("id"),
+        "peak_joint": worst,
+        "peak_N_m": sim["N_m"][worst],
+        "peak_kgf_m": sim["kgf_m"][worst],
+        "peak_kgf_cm": sim["kgf_cm"][worst],
+        "bound_N_m": BOUNDS_N_M[record.params["scale"]],
+        "sim_vs_inverse_dynamics_max_over_peak": m["sim_vs_id_max_over_peak"],
+        "sim_vs_inverse_dynamics_peak_rel": m["sim_vs_id_peak_rel"],
+        "horizontal_static_base_N_m": m["horizontal_static_base_N_m"],
+        "horizontal_static_base_kgf_m": m["horizontal_static_base_N_m"] / KGF,
+        "jumps": {**_jump_summary(events, names), "file": f"jumps_{record.id}.csv"},
+        "continuity": {"sim_q_step_ratio": m["sim_q_step_ratio"],
+                       "sim_v_step_ratio": m["sim_v_step_ratio"],
+                       "log_period_s": scenario.log_period, **continuity},
+        "sim_wall_time_s": m["sim_wall_time_s"],
+        "timeseries": f"series/{record.id}.csv",
+    }
+
+
+def _scenario_dict(scenario) -> dict:
+    from workbench.scenario_io import scenario_to_dict
+
+    return scenario_to_dict(scenario)
+
+
+def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
+        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+    settings = dict(overrides or {})
+    runs = _runs(quick)
+    for _, params in runs:  # bad input fails here, not in a worker
+        entry, scenario = _load(params, settings)
+        entry.plan(scenario)
+    with atomic_directory(out_dir) as tmp:
+        result = run_sweep(case, CaseList([p for _, p in runs], [i for i, _ in runs]), tmp,
+                           executor=executor, workers=workers, dask=dask,
+                           fixed={"overrides": json.dumps(settings)}, progress=progress,
+                           label=NAME)
+        failed = result.failed()
+        if failed:
+            raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
+        summary = {"study": NAME, "quick": quick, "overrides": settings,
+                   "gravity_settings": {g: _gravity_words(g) for g in GRAVITIES},
+                   "bounds": {k: {"N_m": v, "text": BOUND_TEXT[k]} for k, v in BOUNDS_N_M.items()},
+                   "runs": {}, "provenance": provenance()}
+        for record in result.records:
+            _, scenario = _load(record.params, settings)
+            plan, events, continuity = plan_analysis(scenario)
+            names = ["carriage_x", "carriage_y", "psi1"] + [
+                f"phi{k}" for k in range(1, scenario.arm.links + 1)]
+            if events:
+                write_csv(tmp / f"jumps_{record.id}.csv", _jump_columns(events, names))
+            summary["runs"][record.id] = _run_summary(record, scenario, plan, events, continuity)
+            _plots(tmp, record, scenario, plan, events)
+        _summary_plot(tmp, summary)
+        write_json(tmp / "summary.json", summary)
+    return summary
+
+
+def _gravity_words(setting: str) -> str:
+    return {"in_plane": "9.81 m/s² in the arm's plane, along −y (loads φ1 … φn)",
+            "normal": "9.81 m/s² normal to the arm's plane, along −z (loads ψ1 only)"}[setting]
+
+
+# --- plots ----------------------------------------------------------------------------------
+
+
+def _label(record, scenario) -> str:
+    arm = scenario.arm
+    return (f"{arm.links} × {arm.link_length:g} m × {arm.link_mass:g} kg, {record.params['start']} "
+            f"start, gravity {record.params['gravity']}, r = {scenario.path.radius:g} m")
+
+
+def _grid(n: int):
+    import matplotlib.pyplot as plt
+
+    cols = 2 if n <= 8 else 3
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 1.9 * rows + 0.8), sharex=True,
+                             squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def _panels(path: Path, title: str, panels: list[tuple[str, list[tuple]]], ylabel: str) -> None:
+    """panels: (name, [(t, y, style, label), …]) each."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = _grid(len(panels))
+    for ax, (name, lines) in zip(axes.flat, panels):
+        for t, y, style, label in lines:
+            ax.plot(t, y, style, lw=0.9, label=label)
+        ax.set_title(name, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+        ax.set_ylabel(ylabel, fontsize=7)
+    axes.flat[0].legend(fontsize=6)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]", fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _plots(folder: Path, record, scenario, plan, events) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = record.series
+    t = s["t"]
+    n = scenario.arm.links
+    phis = [f"phi{k}" for k in range(1, n + 1)]
+    label = _label(record, scenario)
+    prefix = folder / record.id
+
+    # Keyframes (cf. Fig. 3.6): walls, path, the arm at KEYFRAMES instants.
+    fig, ax = plt.subplots(figsize=(9, 6))
+    for wall in plan.walls:
+        ax.plot(wall[:, 0], wall[:, 1], color="0.35", lw=2.5)
+    arc = np.linspace(0, plan.path.length, 3000)
+    points = plan.path.point(arc)
+    ax.plot(points[:, 0], points[:, 1], color="tab:blue", lw=0.8, ls="--", label="planned path")
+    q = np.column_stack([s[f"q_{k}"] for k in ["carriage_x", "carriage_y", "psi1", *phis]])
+    joints = _joint_points(q, plan.link_lengths)
+    moving = t <= scenario.motion.traverse_time
+    frames = np.linspace(0, np.nonzero(moving)[0][-1], KEYFRAMES).round().astype(int)
+    colors = plt.cm.plasma(np.linspace(0, 0.85, KEYFRAMES))
+    for c, i in zip(colors, frames):
+        ax.plot(joints[i, :, 0], joints[i, :, 1], "-o", color=c, ms=3, lw=1.6,
+                label=f"t = {t[i]:.2f} s")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    ax.set_title(f"Arm in the tunnel (cf. Fig. 3.6) — {label}", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(f"{prefix}_keyframes.png", dpi=100)
+    plt.close(fig)
+
+    _panels(Path(f"{prefix}_joint_angles.png"), f"Joint angles (ψ1 ≡ 0) — {label}",
+            [(k, [(t, np.degrees(s[f"q_{k}"]), "-", "simulated"),
+                  (t, np.degrees(s[f"q_desired_{k}"]), "--", "reference")]) for k in phis], "deg")
+    _panels(Path(f"{prefix}_joint_velocities.png"), f"Joint velocities — {label}",
+            [(k, [(t, s[f"v_{k}"], "-", "simulated"),
+                  (t, s[f"v_desired_{k}"], "--", "reference")]) for k in phis], "rad/s")
+    _panels(Path(f"{prefix}_joint_accelerations.png"),
+            f"Joint accelerations (reference from the exact geometry; {len(events)} jumps) — {label}",
+            [(k, [(plan.times, plan.a[:, 3 + j], "-", "reference q̈*"),
+                  (t, s[f"a_sim_{k}"], ":", "simulated (Δq̇/Δt)")]) for j, k in enumerate(phis)],
+            "rad/s²")
+    efforts = ["psi1", *phis, "carriage_x", "carriage_y"]
+    _panels(Path(f"{prefix}_joint_torques.png"), f"Drive torques [N·m] and carriage forces [N] — {label}",
+            [(k, [(t[1:], s[f"torque_{k}"][1:], "-", "simulated"),
+                  (t, s[f"torque_id_{k}"], "--", "inverse dynamics")]) for k in efforts], "N·m | N")
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
+    axes[0].plot(t, s["clearance"] * 1e3, label="link surface ↔ wall (Drake)")
+    from workbench.snake_metrics import link_centerline_clearance
+
+    centre = link_centerline_clearance(joints, plan.walls).min(axis=1)
+    axes[0].plot(t, (centre - inflation) * 1e3, "--", label=f"centre line − ρ − w/2 ({inflation * 1e3:g} mm)")
+    axes[0].axhline(0, color="k", lw=0.8)
+    axes[0].set_ylabel("clearance [mm]")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(t, s["contact_force"], color="tab:red")
+    axes[1].set_ylabel("contact force [N]")
+    axes[1].set_xlabel("t [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"Clearance and contact — {label}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(f"{prefix}_clearance.png", dpi=100)
+    plt.close(fig)
+
+
+def _summary_plot(folder: Path, summary: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scales = sorted({r["scale"] for r in summary["runs"].values()})
+    fig, axes = plt.subplots(1, len(scales), figsize=(7 * len(scales), 4.5), squeeze=False)
+    for ax, scale in zip(axes[0], scales):
+        runs = {i: r for i, r in summary["runs"].items() if r["scale"] == scale}
+        unit, factor = ("kgf·cm", 100 / KGF) if scale == "lab" else ("kgf·m", 1 / KGF)
+        width = 0.8 / len(runs)
+        for k, (run_id, r) in enumerate(runs.items()):
+            joints = list(r["peak_torque"]["N_m"])
+            values = [r["peak_torque"]["N_m"][j] * factor for j in joints]
+            ax.bar(np.arange(len(joints)) + k * width, values, width,
+                   label=f"{r['start']}, gravity {r['parameters']['gravity']}")
+        ax.axhline(summary["bounds"][scale]["N_m"] * factor, color="k", ls="--",
+                   label=f"claim C9: {summary['bounds'][scale]['text']}")
+        ax.set_xticks(np.arange(len(joints)) + 0.4 - width / 2)
+        ax.set_xticklabels(joints, rotation=90, fontsize=7)
+        ax.set_ylabel(f"peak |τ| [{unit}]")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=7)
+        first = next(iter(runs.values()))["parameters"]["arm"]
+        ax.set_title(f"{first['links']} × {first['link_length']:g} m × {first['link_mass']:g} kg",
+                     fontsize=9)
+    fig.suptitle("Peak drive torque per joint, every run (computed-torque drive)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(folder / "peak_torques.png", dpi=100)
+    plt.close(fig)
+
+
+# --- claims ---------------------------------------------------------------------------------
+
+
+def claims(summary: dict) -> list[ClaimResult]:
+    runs = summary["runs"]
+    links = [f"{NAME}/summary.json", f"{NAME}/peak_torques.png"]
+    # C7
+    parts, clear = [], True
+    for run_id, r in runs.items():
+        c = r["clearance"]
+        parts.append(f"{run_id} ({r['gravity']}): surface {c['min_surface_clearance_m'] * 1e3:.2f} mm, "
+                     f"centre line {c['min_centerline_clearance_m'] * 1e3:.2f} mm (planned "
+                     f"{c['planned_centerline_clearance_m'] * 1e3:.2f} mm), contact "
+                     f"{r['max_contact_force_N']:g} N")
+        clear &= c["min_surface_clearance_m"] > 0 and r["max_contact_force_N"] == 0.0
+    c7 = ClaimResult(
+        claim="C7", holds=bool(clear),
+        ours="least clearance per run — " + "; ".join(parts)
+        + ". For any tunnel within the limits: the property-based test "
+        "tests/test_snake_ftl.py::test_every_link_clears_every_wall_in_random_tunnels "
+        "(hypothesis, random tunnels, radii and link lists), with "
+        "tests/test_folding_paths.py::test_snakeman_clears_every_wall_from_the_initial_pose_to_the_exit "
+        "and tests/test_tunnel_planner.py::test_appendix2_path_stays_inside_the_corridor over "
+        "Appendix 2's nine radii.",
+        links=[f"{NAME}/{i}_clearance.png" for i in runs] + links,
+        note="Surface clearance = centre-line clearance − ρ − w/2 of our capsule links and fin "
+        "walls (thickness ours); the simulated minimum sits within the tracking error of the "
+        "plan's.")
+    # C8
+    parts, ok = [], True
+    for run_id, r in runs.items():
+        c, j = r["continuity"], r["jumps"]
+        parts.append(
+            f"{run_id}: q, q̇ steps ≤ {max(c['q_coarse_step_ratio'], c['v_coarse_step_ratio']):.3f}× "
+            f"max-rate·Δt, shrinking {c['q_step_shrink']:.2f}×/{c['v_step_shrink']:.2f}× at Δt/{REFINE}; "
+            f"q̈* largest step {c['a_largest_step']:.3g} rad/s² stays ({c['a_step_shrink']:.2f}×); "
+            f"{j['count']} jumps ({', '.join(f'{v} {k}' for k, v in j.get('by_kind', {}).items())}), "
+            f"largest {j['largest_joint_jump']['largest_joint']} "
+            f"{j['largest_joint_jump']['largest_joint_jump_rad_per_s2']:.3g} rad/s² at "
+            f"t = {j['largest_joint_jump']['time_s']:.2f} s ({j['largest_joint_jump']['joint_point_name']}, "
+            f"{j['largest_joint_jump']['transition']}); torque jump up to "
+            f"{abs(j['largest_torque_jump']['largest_torque_jump_N_m']):.3g} N·m")
+        ok &= (c["q_coarse_step_ratio"] < 1.05 and c["v_coarse_step_ratio"] < 1.05
+               and c["q_step_shrink"] > 0.8 * REFINE and c["v_step_shrink"] > 0.8 * REFINE
+               and c["a_step_shrink"] < 1.5 and j["count"] > 0
+               and j["closed_form_max_error_m_per_s2"] < 1e-6)
+    c8 = ClaimResult(
+        claim="C8", holds=bool(ok), ours="; ".join(parts),
+        links=[f"{NAME}/{i}_joint_accelerations.png" for i in runs] + [f"{NAME}/jumps_{i}.csv" for i in runs],
+        note="Jumps located from the exact geometry: when joint point J_k crosses a piece junction "
+        "its acceleration jumps by |Δκ|ṡ_k²/cos θ_k (ṡ²/r for the tip at a segment → arc), "
+        "matched to < 1e-6 m/s² by the FTL rates on either side; every joint behind jumps at "
+        "that instant and the computed torque by M·Δq̈. The simulation's logged q, q̇ "
+        "(Δt = log period) also stay within max-rate·Δt.")
+    # C9
+    parts, verdicts = [], []
+    for run_id, r in runs.items():
+        scale = r["scale"]
+        value = f"{r['peak_kgf_cm']:.1f} kgf·cm" if scale == "lab" else f"{r['peak_kgf_m']:.1f} kgf·m"
+        below = r["peak_N_m"] < r["bound_N_m"] if scale == "um" else r["peak_N_m"] <= r["bound_N_m"]
+        verdicts.append(below)
+        parts.append(f"{run_id} ({r['gravity']}): peak {value} at {r['peak_joint']} "
+                     f"({'within' if below else 'above'} {BOUND_TEXT[scale]}; inverse dynamics "
+                     f"along the plan: {r['sim_vs_inverse_dynamics_peak_rel']:.1%} off the peak; "
+                     f"horizontal-arm static base moment {r['horizontal_static_base_kgf_m']:.3g} kgf·m)")
+    holds = True if all(verdicts) else (False if not any(verdicts) else None)
+    c9 = ClaimResult(
+        claim="C9", holds=holds, ours="; ".join(parts),
+        links=[f"{NAME}/{i}_joint_torques.png" for i in runs] + links,
+        note="Computed-torque drive: the torque is the arm's inverse dynamics along the plan "
+        "plus the feedback's share (largest just after the big acceleration jumps, which the "
+        "1 ms plant step meets with a torque held from the step's start), so it "
+        "depends on the start and the gravity assumption, not on gains. The folded start lays "
+        "the arm out straight and horizontal beside the mouth: under in-plane gravity φ1 holds "
+        "m·g·l·Σ(k−½) statically (17 × 1 m × 1.5 kg: 2126 N·m = 217 kgf·m) whatever the "
+        "controller, under normal gravity ψ1 holds the same moment; the straight start keeps "
+        "the arm in line below the mouth, so the weight's moment arms stay short until the arm "
+        "is in the tunnel. 'holds' is None when the verdict depends on the start; the text "
+        "does not say how its UM run started nor where gravity pointed.")
+    return [c7, c8, c9]
