@@ -316,8 +316,9 @@ def claims(summary: dict) -> list[ClaimResult]:
             "on the table each grasp pulls about half of μ·m·g along the path, and the "
             "components along the grasp line x_G are equal and opposite (an internal squeeze: "
             "'mirror images of opposite sign'), whereas along Ox of {S} both robots pull the "
-            "same way. The pneumatic drive's stroke errors (the controller's proportional force "
-            "feedback leaves k_f·F/k_p ≈ 2 mm against seal friction, ×11 at the box) add an "
-            "internal fight of a few newtons that peaks mid-move, not at the start.",
+            "same way. The pneumatic drive's stroke errors (a few tenths of a millimetre with the "
+            "stroke controller's seal-friction feedforward and integral action, ×11 at the "
+            "box) add an internal fight between the robots that shows in the whole-run peaks, "
+            "not at the start.",
         )
     ]

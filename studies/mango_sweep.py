@@ -7,10 +7,11 @@ the stroke controller's k_p and k_d (k_ff and k_f kept). Per case (one row of `c
 the box's largest position and yaw errors during the move, the largest |f| of any grasp in
 the plane and along Ox, the air used (normal litres) and the real-time factor.
 
-What to expect: the stroke controller's proportional force feedback leaves a stroke error
-e ≈ k_f·F/k_p against a load F (seal friction, 20 N, plus the box's friction reflected to
-the rod), so the error falls as 1/(gain scale) and hardly with the duration; the supply
-pressure changes the valve's flow gain, not that static error.
+What to expect: with the integral action off, the stroke controller's proportional force
+feedback leaves a stroke error e ≈ k_f·F/k_p against a load F (seal friction, 20 N, plus the
+box's friction reflected to the rod), falling as 1/(gain scale); the scenarios' integral
+action and seal-friction feedforward remove most of it, so what is left is dynamic and
+depends on the duration; the supply pressure changes the valve's flow gain.
 
 Writes `cases.csv`, `series/`, `tracking_vs_gain.png`, `force_vs_duration.png`,
 `summary.json`.

@@ -25,3 +25,15 @@ def test_report_only_needs_the_summaries(tmp_path, capsys):
     assert main(["reproduce", "--report-only", "--out", str(tmp_path)]) == 2
     assert "summary.json" in capsys.readouterr().err
     assert not (tmp_path / "REPORT.md").exists()
+
+
+def test_a_claim_backed_by_two_studies_gets_two_rows():
+    text = render_report(
+        [ClaimResult("C9", "runs: 37.2 kgf·cm", None, [], "start matters"),
+         ClaimResult("C9", "sweep: n = 7 needs 40.6 kgf·cm", True, [], "")],
+        quick=False, provenance={}, studies={},
+    )
+    rows = [line for line in text.splitlines() if line.startswith("| C9")]
+    assert len(rows) == 2
+    assert "runs: 37.2" in rows[0] and "| see note |" in rows[0]
+    assert "sweep: n = 7" in rows[1] and "| yes |" in rows[1]

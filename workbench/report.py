@@ -13,7 +13,9 @@ from workbench.claims import CLAIMS, ClaimResult
 def render_report(results: list[ClaimResult], *, quick: bool, provenance: dict,
                   failures: dict[str, str] | None = None,
                   studies: dict[str, str] | None = None) -> str:
-    by_claim = {r.claim: r for r in results}
+    by_claim: dict[str, list[ClaimResult]] = {}
+    for r in results:  # a claim may be backed by several studies: one row each
+        by_claim.setdefault(r.claim, []).append(r)
     lines = [
         "# Reproduction report",
         "",
@@ -31,14 +33,16 @@ def render_report(results: list[ClaimResult], *, quick: bool, provenance: dict,
         "|---|---|---|---|---|",
     ]
     for claim, (statement, where) in CLAIMS.items():
-        r = by_claim.get(claim)
-        if r is None:
+        rows = by_claim.get(claim)
+        if not rows:
             lines.append(f"| {claim} | {statement} ({where}) | not built yet | – | |")
             continue
-        holds = {True: "yes", False: "**no**", None: "see note"}[r.holds]
-        links = " ".join(f"[{Path(p).name}]({p})" for p in r.links)
-        ours = _cell(r.ours + (" (see note)" if r.note else ""))
-        lines.append(f"| {claim} | {_cell(statement)} ({where}) | {ours} | {holds} | {links} |")
+        for r in rows:
+            holds = {True: "yes", False: "**no**", None: "see note"}[r.holds]
+            links = " ".join(f"[{Path(p).name}]({p})" for p in r.links)
+            ours = _cell(r.ours + (" (see note)" if r.note else ""))
+            lines.append(
+                f"| {claim} | {_cell(statement)} ({where}) | {ours} | {holds} | {links} |")
     notes = [(r.claim, r.note) for r in results if r.note]
     if notes:
         lines += ["", "## Notes on the comparisons", ""]
