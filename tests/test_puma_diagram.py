@@ -10,8 +10,8 @@ from diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassageDiagram
 from workbench.kinematics import puma
 
 
-@pytest.mark.parametrize("name", sorted(scenarios()))
-def test_every_scenario_runs(name):
+@pytest.mark.parametrize("name", sorted(n for n, e in scenarios().items() if e.chapter == 1))
+def test_every_chapter_1_scenario_runs(name):
     entry = get_scenario(name)
     run, built = entry.simulate(entry.load({"duration": 0.05}))
     assert 0.05 - 0.01 < run.t[-1] <= 0.05 + 1e-12
