@@ -23,7 +23,8 @@ import time
 from pathlib import Path
 
 RESULTS = Path(__file__).with_name("results")
-CASES = (("mango-carry", "pneumatic"), ("mango-carry", "ideal"), ("mango-carry-3", "pneumatic"))
+CASES = (("mango-carry", "pneumatic"), ("mango-carry", "ideal"), ("mango-carry-3", "pneumatic"),
+         ("mango-carry-3", "ideal"))
 
 
 def _entry(name):

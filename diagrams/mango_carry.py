@@ -4,15 +4,16 @@
       joint_command [θ*, θ̇*] ─────────────────────────────► plant desired state (SAP PD)
           d3: position servo (PD + rod weight) under both drive kinds; θ4 passive
       drive.kind = ideal:      θ1, θ2 under the same implicit PD (a drive with no dynamics)
-      drive.kind = pneumatic:  stroke_command [q*, q̇*] ──► StrokeController ──u──►
-                               PneumaticCylinder ──F──► CylinderLinkage ──τ = F·dq/dθ──► plant
-                               plant θ, θ̇ ──► CylinderLinkage ──q, q̇──► cylinders, controller
+      drive.kind = pneumatic:  stroke_programme [q*, q̇*] ──► PneumaticDrive ──τ──► plant
+                               plant state [q; v] ──θ, θ̇──► PneumaticDrive
+          (one system: linkage q(θ) (21)–(22), StrokeController ──u──► PneumaticCylinder
+          ──F──► τ = F·dq/dθ; `composed_drive=True` builds those three systems instead)
     plant ──reaction forces, body poses──► GraspForces ──f_i in {S}
 
 The plant is discrete (SAP): the grasps are ball constraints (`workbench.grasp`), the box is
-hydroelastic against the rigid table (`workbench.mango_model`). The desired state of the SAP
-PD leads the programme by one step (as in chapter 1's Diagram) so the servo does not trail it
-by h·θ̇*; the logged tracking errors are against the programme itself.
+rigid-hydroelastic on the compliant half-space table (`workbench.mango_model`). The desired
+state of the SAP PD leads the programme by one step (as in chapter 1's Diagram) so the servo
+does not trail it by h·θ̇*; the logged tracking errors are against the programme itself.
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ from workbench.planning.cooperative import (
 from workbench.pneumatic_params import PneumaticDriveParams
 from workbench.systems.linkage import CylinderLinkage, mango_mounts
 from workbench.systems.pneumatic_cylinder import PneumaticCylinder, balanced_pressures
+from workbench.systems.pneumatic_drive import PneumaticDrive
 from workbench.systems.stroke_controller import StrokeController, check_stroke_reference
 from workbench.viz.meshcat_tools import AddMeshcatVisualization, MeshcatHandles
 
@@ -143,16 +145,30 @@ class MangoStation:
     controller: StrokeController | None = None
     stroke_programme: TrajectorySource | None = None  # [q*, q̇*] of the 2N cylinders
     drive_params: PneumaticDriveParams | None = None
+    drive: PneumaticDrive | None = None  # the pneumatic drive as one system (the default)
+
+    @property
+    def pneumatic(self) -> bool:
+        return self.drive is not None or self.cylinders is not None
+
+    def drive_output(self, name: str):
+        """The pneumatic drive's output port `name` (``chamber_pressures``,
+        ``supply_mass_flow``, ``cumulative_air_mass``, ``valve_command``), merged or composed."""
+        if self.drive is not None:
+            return self.drive.GetOutputPort(name)
+        owner = self.controller if name == "valve_command" else self.cylinders
+        return owner.GetOutputPort(name)
 
     def initialize(self, root_context: Context) -> None:
         """Pre-charges the chambers to zero piston force at the starting strokes (no-op for
         the ideal drive); positions and the box pose are the plant's defaults already."""
-        if self.cylinders is None:
+        if not self.pneumatic:
             return
         params = self.drive_params
         q0 = self.carry.plan.strokes[:, 0, :].reshape(-1)
         p1, p2 = balanced_pressures(params)
-        self.cylinders.SetChamberPressures(root_context, p1, p2, np.clip(q0, 0.0, None))
+        owner = self.drive if self.drive is not None else self.cylinders
+        owner.SetChamberPressures(root_context, p1, p2, np.clip(q0, 0.0, None))
 
 
 def _trajectory(times, values, rates) -> PiecewisePolynomial:
@@ -180,9 +196,15 @@ def _rod_weight(plant: MultibodyPlant, robot, gravity: float) -> float:
     return gravity * sum(plant.get_body(b).default_mass() for b in bodies)
 
 
-def AddMangoStation(builder: DiagramBuilder, scenario: MangoScenario) -> MangoStation:
+def AddMangoStation(
+    builder: DiagramBuilder, scenario: MangoScenario, *, composed_drive: bool = False
+) -> MangoStation:
     """Plans the scenario and adds the plant (robots, box, table, grasps), the programme and
-    the drives to `builder` — everything that acts on the plant."""
+    the drives to `builder` — everything that acts on the plant.
+
+    The pneumatic drive is one `PneumaticDrive`; `composed_drive` builds the same drive out
+    of `CylinderLinkage`, `StrokeController` and `PneumaticCylinder` (slower, the same
+    trajectories; kept as the reference the tests hold the merged system to)."""
     carry = PlanMangoCarry(scenario)
     plan, n = carry.plan, carry.num_robots
     drive = scenario.drive
@@ -224,18 +246,21 @@ def AddMangoStation(builder: DiagramBuilder, scenario: MangoScenario) -> MangoSt
         builder.Connect(select.get_output_port(),
                         plant.get_desired_state_input_port(robot.model_instance))
 
-    # Feedforward on the actuators: the rod's weight on d3 (and τ = F·dq/dθ when pneumatic).
+    # Feedforward on the actuators: the rod's weight on d3 (and τ = F·dq/dθ when pneumatic;
+    # the merged drive adds it to its own actuation output).
     u0 = np.zeros(plant.num_actuators())
     if drive.z.gravity_feedforward:
         for robot in scene.robots:
             u0[robot.actuators[2].input_start()] = _rod_weight(plant, robot, scenario.gravity)
-    feedforward = builder.AddNamedSystem("z_feedforward", ConstantVectorSource(u0))
     station = MangoStation(plant, scene_graph, scene, carry, programme, command)
-    if not pneumatic:
-        builder.Connect(feedforward.get_output_port(), plant.get_actuation_input_port())
+    if pneumatic and not composed_drive:
+        _AddPneumaticDrive(builder, scenario, station, u0)
         return station
-
-    _AddPneumaticDrive(builder, scenario, station, feedforward)
+    feedforward = builder.AddNamedSystem("z_feedforward", ConstantVectorSource(u0))
+    if pneumatic:
+        _AddComposedPneumaticDrive(builder, scenario, station, feedforward)
+    else:
+        builder.Connect(feedforward.get_output_port(), plant.get_actuation_input_port())
     return station
 
 
@@ -243,7 +268,33 @@ def robot_name(i: int) -> str:
     return f"mango{i + 1}"
 
 
-def _AddPneumaticDrive(builder, scenario, station: MangoStation, feedforward) -> None:
+def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray) -> None:
+    plant, scene, n = station.plant, station.scene, station.carry.num_robots
+    drive = scenario.drive
+    nq = plant.num_positions()
+    q_index, v_index, u_index = [], [], []
+    for robot in scene.robots:
+        for j in range(2):
+            q_index.append(robot.joints[j].position_start())
+            v_index.append(nq + robot.joints[j].velocity_start())
+            u_index.append(robot.actuators[j].input_start())
+    system = builder.AddNamedSystem("drive", PneumaticDrive(
+        drive.pneumatic, drive.stroke_gains, mango_mounts(n), time_step=scenario.time_step,
+        substeps=drive.substeps, state_size=nq + plant.num_velocities(),
+        position_indices=q_index, velocity_indices=v_index,
+        actuation_size=plant.num_actuators(), actuation_indices=u_index, actuation_offset=u0))
+    stroke_programme = builder.AddNamedSystem(
+        "stroke_programme",
+        TrajectorySource(_stroke_programme(station.carry), output_derivative_order=1),
+    )
+    builder.Connect(plant.get_state_output_port(), system.GetInputPort("joint_state"))
+    builder.Connect(stroke_programme.get_output_port(), system.GetInputPort("desired_state"))
+    builder.Connect(system.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    station.drive, station.stroke_programme = system, stroke_programme
+    station.drive_params = drive.pneumatic
+
+
+def _AddComposedPneumaticDrive(builder, scenario, station: MangoStation, feedforward) -> None:
     plant, scene, n = station.plant, station.scene, station.carry.num_robots
     drive = scenario.drive
     # [θ1, θ2 of every robot; their rates] out of the plant's full state [q; v].
@@ -328,27 +379,29 @@ class MangoCarryDiagram:
         return context
 
 
-def MakeBareMangoDiagram(scenario: MangoScenario) -> tuple[Diagram, MangoStation]:
+def MakeBareMangoDiagram(
+    scenario: MangoScenario, *, composed_drive: bool = False
+) -> tuple[Diagram, MangoStation]:
     """Only what acts on the plant (no sensor, no loggers): the benchmarks' baseline."""
     builder = DiagramBuilder()
-    station = AddMangoStation(builder, scenario)
+    station = AddMangoStation(builder, scenario, composed_drive=composed_drive)
     diagram = builder.Build()
     diagram.set_name("mango_bare")
     return diagram, station
 
 
 def MakeMangoCarryDiagram(
-    scenario: MangoScenario, *, meshcat: Meshcat | None = None
+    scenario: MangoScenario, *, meshcat: Meshcat | None = None, composed_drive: bool = False
 ) -> MangoCarryDiagram:
     """Builds the named Diagram of one chapter-2 scenario (plans it first).
 
     Exported ports: ``mango{i}.state``, ``box.pose_state`` (the plant's state of the box)
     and ``grasp.forces`` (f_i in {S}, 3 per robot). The default context starts everything at
     rest on the plan's first sample; `MangoCarryDiagram.CreateInitialContext` also
-    pre-charges the chambers.
+    pre-charges the chambers. `composed_drive`: as in `AddMangoStation`.
     """
     builder = DiagramBuilder()
-    station = AddMangoStation(builder, scenario)
+    station = AddMangoStation(builder, scenario, composed_drive=composed_drive)
     plant, scene = station.plant, station.scene
     sensor = builder.AddNamedSystem("grasp_forces", GraspForces(scene.grasps))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
@@ -359,11 +412,10 @@ def MakeMangoCarryDiagram(
         "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
         "grasp": LogVectorOutput(sensor.get_output_port(), builder, period),
     }
-    if station.cylinders is not None:
-        for name in ("chamber_pressures", "supply_mass_flow", "cumulative_air_mass"):
-            loggers[name] = LogVectorOutput(station.cylinders.GetOutputPort(name), builder, period)
-        loggers["valve_command"] = LogVectorOutput(
-            station.controller.GetOutputPort("valve_command"), builder, period)
+    if station.pneumatic:
+        for name in ("chamber_pressures", "supply_mass_flow", "cumulative_air_mass",
+                     "valve_command"):
+            loggers[name] = LogVectorOutput(station.drive_output(name), builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log.{name}")
     for i, robot in enumerate(scene.robots):
@@ -502,7 +554,7 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
 
     nan = np.full((n, m, 2), np.nan)
     pressures, flow, air, valve = np.full((n, m, 2, 2), np.nan), nan, nan.copy(), nan.copy()
-    if station.cylinders is not None:
+    if station.pneumatic:
         _, p = log("chamber_pressures")
         _, w = log("supply_mass_flow")
         _, c = log("cumulative_air_mass")
@@ -520,7 +572,7 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
         stroke_speeds=stroke_speeds, strokes_planned=strokes_planned, grasp_forces=grasp,
         chamber_pressures=pressures, supply_mass_flow=flow, air_mass_supplied=air,
         valve_command=valve, robot_names=carry.plan.robot_names,
-        drive_kind="pneumatic" if station.cylinders is not None else "ideal",
+        drive_kind="pneumatic" if station.pneumatic else "ideal",
         box_mass=BOX_MASS, wall_time=wall_time,
     )
 

@@ -48,9 +48,9 @@ def test_entry_loads_and_the_diagram_has_its_ports():
     assert diagram.GetOutputPort("mango1.state").size() == 8  # θ1, θ2, d3, θ4 and rates
     assert built.plant.num_constraints() == 2
     systems = {s.get_name() for s in diagram.GetSystems()}
-    assert {"cylinders", "linkage", "stroke_controller", "grasp_forces"} <= systems
+    assert {"drive", "stroke_programme", "grasp_forces"} <= systems
     ideal = MakeMangoCarryDiagram(entry.load({"drive.kind": "ideal"})).diagram
-    assert "cylinders" not in {s.get_name() for s in ideal.GetSystems()}
+    assert "drive" not in {s.get_name() for s in ideal.GetSystems()}
 
 
 @pytest.mark.parametrize("kind", ["ideal", "pneumatic"])

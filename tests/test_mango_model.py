@@ -14,8 +14,12 @@ from pydrake.systems.framework import DiagramBuilder
 from workbench.errors import WorkbenchInputError
 from workbench.kinematics import mango
 from workbench.mango_model import (
+    BOX_FRICTION,
+    BOX_HYDROELASTIC_MODULUS,
     BOX_MASS,
+    BOX_REST_DEPTH,
     BOX_SIZE,
+    TABLE_SIZE,
     D3_LIMITS,
     MANGO_SDF_PATH,
     AddCarriedBox,
@@ -162,29 +166,77 @@ def test_committed_sdf_is_what_the_generator_writes_and_parses_strictly():
     parser.AddModelsFromString(text, "sdf")
 
 
-def test_box_rests_on_the_table_with_its_weight_on_the_hydroelastic_patch():
+def _box_on_table(X_WG, gravity=(0.0, 0.0, -9.81)):
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(mango_plant_config(1e-3), builder)
+    config = mango_plant_config(1e-3)
+    config.discrete_contact_approximation = "lagged"  # as chapter 2's scenarios
+    plant, _ = AddMultibodyPlant(config, builder)
     box = AddCarriedBox(plant)
     table_id = AddWorkTable(plant)
+    plant.mutable_gravity_field().set_gravity_vector(gravity)
     plant.Finalize()
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+    simulator = Simulator(builder.Build())
     context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    plant.SetFreeBodyPose(context, box, RigidTransform([-0.3, 0.3, BOX_SIZE[2] / 2 + 1e-4]))
-    simulator.AdvanceTo(0.5)
-    assert box.default_mass() == BOX_MASS
+    plant.SetFreeBodyPose(context, box, X_WG)
+    return plant, box, table_id, simulator, context
+
+
+def _table_force_on_box(plant, context, table_id):
     results = plant.get_contact_results_output_port().Eval(context)
     assert results.num_hydroelastic_contacts() == 1 and results.num_point_pair_contacts() == 0
     info = results.hydroelastic_contact_info(0)
     force = info.F_Ac_W().translational()
-    if info.contact_surface().id_M() == table_id:
-        force = -force  # F_Ac_W acts on M's body
-    assert_allclose(force[2], BOX_MASS * 9.81, atol=1e-6)
+    return -force if info.contact_surface().id_M() == table_id else force  # F_Ac_W: on M
+
+
+def test_box_rests_on_the_table_with_its_weight_on_the_hydroelastic_patch():
+    plant, box, table_id, simulator, context = _box_on_table(
+        RigidTransform([-0.3, 0.3, BOX_SIZE[2] / 2 + 1e-4]))
+    simulator.AdvanceTo(0.5)
+    assert box.default_mass() == BOX_MASS
+    force = _table_force_on_box(plant, context, table_id)
+    # Dropped from 0.1 mm it keeps a ~1 nm/s residual motion; the contact's dissipation
+    # τ·k·ż on it is the measured 4 µN (started at rest: 3e-12 N, the next test).
+    assert_allclose(force[2], BOX_MASS * 9.81, rtol=1e-6)
     # SAP regularises friction: a resting box keeps a µN-level tangential residual.
     assert np.linalg.norm(force[:2]) < 1e-5 * BOX_MASS * 9.81
+    # The half-space's pressure E·d/t over the face A carries m·g at d = m·g·t/(E·A); its
+    # surface lies that far above the work plane, so the box rests on the plane itself.
+    assert BOX_REST_DEPTH == pytest.approx(
+        BOX_MASS * 9.81 * TABLE_SIZE[2] / (BOX_HYDROELASTIC_MODULUS * BOX_SIZE[0] * BOX_SIZE[1]))
     z = plant.EvalBodyPoseInWorld(context, box).translation()[2]
-    assert 0 < BOX_SIZE[2] / 2 - z < 1e-4  # a stiff box: sunk by less than 0.1 mm
+    assert abs(z - BOX_SIZE[2] / 2) < 0.01 * BOX_REST_DEPTH
+
+
+def test_box_starting_on_the_work_plane_is_at_rest_from_the_first_step():
+    # Started face-on at z = 0 (as every plan starts it), the box is already sunk by
+    # BOX_REST_DEPTH: no exactly-touching face (which aborts Drake's mesh–half-space
+    # intersection) and no transient.
+    plant, box, table_id, simulator, context = _box_on_table(
+        RigidTransform([0.1, -0.2, BOX_SIZE[2] / 2]))
+    simulator.AdvanceTo(0.05)
+    assert_allclose(_table_force_on_box(plant, context, table_id)[2], BOX_MASS * 9.81,
+                    rtol=0, atol=1e-9)
+    z = plant.EvalBodyPoseInWorld(context, box).translation()[2]
+    assert abs(z - BOX_SIZE[2] / 2) < 1e-9 * BOX_REST_DEPTH
+
+
+def test_sliding_friction_is_mu_m_g():
+    # Gravity tilted by g_x = g/2 > μ·g: the box slides off from rest, Coulomb friction
+    # μ·m·g against it, accelerating at g_x − μ·g; the table still carries m·g.
+    g_x, g = 0.5 * 9.81, 9.81
+    plant, box, table_id, simulator, context = _box_on_table(
+        RigidTransform([0.0, 0.0, BOX_SIZE[2] / 2]), gravity=(g_x, 0.0, -g))
+    speeds = []
+    for t in (0.1, 0.2):
+        simulator.AdvanceTo(t)
+        force = _table_force_on_box(plant, context, table_id)
+        assert_allclose(force[2], BOX_MASS * g, rtol=1e-6)
+        # SAP's friction on the patch: measured 0.2–0.8 % above μ at 0.2–0.4 m/s.
+        assert_allclose(-force[0], BOX_FRICTION * BOX_MASS * g, rtol=1e-2)
+        speeds.append(plant.EvalBodySpatialVelocityInWorld(context, box).translational()[0])
+    assert_allclose((speeds[1] - speeds[0]) / 0.1, g_x - BOX_FRICTION * g, rtol=1e-2)
+    assert speeds[1] > 0.3  # it does slide
 
 
 def test_bad_input_is_rejected():

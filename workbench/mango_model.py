@@ -11,9 +11,15 @@ cylinder" — so the model instance's actuation vector is (u1, u2, u3).
 
 The body of 2.2: "a 0.6 kg box lying on the Oxy work plane". The text gives only its mass; the
 size, material and friction below are assumptions (`BOX_SIZE`, `BOX_HYDROELASTIC_MODULUS`,
-`BOX_FRICTION`). The box is compliant-hydroelastic (a stiff plastic), the table top rigid, so
-their contact is a hydroelastic patch as in chapter 1's tool–tissue contact
-(`workbench.contact.materials`: SAP takes its dissipation from the relaxation time).
+`BOX_FRICTION`). Their contact is a hydroelastic patch as in chapter 1's tool–tissue contact
+(`workbench.contact.materials`: SAP takes its dissipation from the relaxation time), with the
+compliance on the table's side: the table is a compliant hydroelastic half-space (a slab of
+`TABLE_SIZE[2]`, modulus `BOX_HYDROELASTIC_MODULUS`), the box rigid. Why that way round: the
+patch of a rigid box on a half-space is the box's surface mesh cut by a plane — a few
+triangles — where a compliant box against a rigid table needs the box's tetrahedral field
+intersected with the table's mesh every step (~100 µs more per 1 ms step of the carry). The
+box's weight sinks it by `BOX_REST_DEPTH` (~3 µm); the carry's box error and grasp forces
+change by < 0.011 mm / 1.5 % against the compliant box.
 
 The plant must be discrete with the SAP solver: the grasps are SAP constraints
 (`workbench.grasp`). `mango_plant_config` gives such a configuration.
@@ -21,15 +27,18 @@ The plant must be discrete with the SAP solver: the grasps are SAP constraints
 
 from __future__ import annotations
 
+import logging
+
 import dataclasses
 
 import numpy as np
 from pydrake.geometry import (
-    AddCompliantHydroelasticProperties,
+    AddCompliantHydroelasticPropertiesForHalfSpace,
     AddContactMaterial,
     AddRigidHydroelasticProperties,
     Box,
     GeometryId,
+    HalfSpace,
     ProximityProperties,
 )
 from pydrake.math import RigidTransform
@@ -63,11 +72,22 @@ point (mid-height, 25 mm) under link 2, which runs 2d = 70 mm above the work pla
 BOX_FRICTION = 0.3
 """[-] Coulomb friction, box on table — assumed (plastic on a laminated table top)."""
 BOX_HYDROELASTIC_MODULUS = 1.0e7
-"""[Pa] Hydroelastic modulus of the box — assumed, a stiff plastic: the box sinks ~µm."""
+"""[Pa] Hydroelastic modulus of the box–table contact — assumed, a stiff plastic; given to the
+table's half-space (the compliant side, module docstring): the box sinks ~µm."""
 BOX_RELAXATION_TIME = 0.01
 """[s] SAP's linear dissipation of the box–table contact (its relaxation time) — assumed."""
 TABLE_SIZE = (1.2, 1.2, 0.05)
 """[m] The work table; its top face is the work plane z = 0 of {S} = W."""
+STANDARD_GRAVITY = 9.81
+"""[m/s²]"""
+BOX_REST_DEPTH = (BOX_MASS * STANDARD_GRAVITY * TABLE_SIZE[2]
+                  / (BOX_HYDROELASTIC_MODULUS * BOX_SIZE[0] * BOX_SIZE[1]))
+"""[m] How far the resting box sinks into the table: the half-space's pressure E·d/t over the
+box's face A carries m·g at d = m·g·t/(E·A) = 2.9 µm. The table's contact surface lies this
+far above the work plane, so a box resting on the work plane (the plans' z = BOX_SIZE[2]/2)
+is in equilibrium from the first step — and never starts with its face exactly on the
+surface, where Drake (1.51) aborts the mesh–half-space intersection
+("sgn(s_a) != sgn(s_b)", mesh_half_space_intersection.cc)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,7 +190,9 @@ def _friction() -> CoulombFriction:
 
 
 def AddWorkTable(plant: MultibodyPlant) -> GeometryId:
-    """Registers the rigid table on the world body, top face at z = 0 (the work plane).
+    """Registers the table on the world body: a compliant hydroelastic half-space whose
+    surface lies `BOX_REST_DEPTH` above the work plane z = 0 (where the box rests), drawn as
+    a `TABLE_SIZE` slab with its top at z = 0. Returns the collision geometry's id.
 
     The plant must be registered with a SceneGraph (e.g. `AddMultibodyPlant`).
     """
@@ -179,19 +201,45 @@ def AddWorkTable(plant: MultibodyPlant) -> GeometryId:
         raise bad_value("plant", "no SceneGraph", "need a plant registered with a SceneGraph")
     props = ProximityProperties()
     AddContactMaterial(friction=_friction(), properties=props)
-    AddRigidHydroelasticProperties(0.1, props)  # a box needs no resolution: any hint serves
-    props.AddProperty("material", "relaxation_time", 0.0)  # the pair's τ is the box's
+    AddCompliantHydroelasticPropertiesForHalfSpace(
+        TABLE_SIZE[2], BOX_HYDROELASTIC_MODULUS, props)
+    props.AddProperty("material", "relaxation_time", BOX_RELAXATION_TIME)
     X_WT = RigidTransform([0.0, 0.0, -TABLE_SIZE[2] / 2])
-    shape = Box(*TABLE_SIZE)
     plant.RegisterVisualGeometry(
-        plant.world_body(), X_WT, shape, "work_table", np.array([0.55, 0.45, 0.35, 1.0])
+        plant.world_body(), X_WT, Box(*TABLE_SIZE), "work_table",
+        np.array([0.55, 0.45, 0.35, 1.0])
     )
-    return plant.RegisterCollisionGeometry(plant.world_body(), X_WT, shape, "work_table", props)
+    X_WH = RigidTransform([0.0, 0.0, BOX_REST_DEPTH])  # HalfSpace: surface z_H = 0, normal +z_H
+    _quiet_half_space_warning()
+    return plant.RegisterCollisionGeometry(plant.world_body(), X_WH, HalfSpace(), "work_table",
+                                           props)
+
+
+class _DropMessage(logging.Filter):
+    def __init__(self, fragment: str):
+        super().__init__()
+        self.fragment = fragment
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return self.fragment not in record.getMessage()
+
+
+_HALF_SPACE_WARNING = "half spaces are not currently supported for deformable contact"
+
+
+def _quiet_half_space_warning() -> None:
+    """Drops the one warning Drake logs at every context creation of a scene with a half-space:
+    deformable bodies cannot touch it. This workbench has no deformable bodies; every other
+    Drake message still passes."""
+    drake_logger = logging.getLogger("drake")
+    if not any(isinstance(f, _DropMessage) and f.fragment == _HALF_SPACE_WARNING
+               for f in drake_logger.filters):
+        drake_logger.addFilter(_DropMessage(_HALF_SPACE_WARNING))
 
 
 def AddCarriedBox(plant: MultibodyPlant, name: str = "box") -> RigidBody:
     """Adds the 0.6 kg box (frame G at its centre, edges `BOX_SIZE` along G's axes) as a free
-    body in its own model instance `name`, compliant-hydroelastic against the table.
+    body in its own model instance `name`, rigid-hydroelastic against the compliant table.
 
     Without a SceneGraph registered with the plant the box gets no geometry. Its default pose
     is the origin; set its pose in a context with `SetFreeBodyPose` before
@@ -207,8 +255,8 @@ def AddCarriedBox(plant: MultibodyPlant, name: str = "box") -> RigidBody:
     shape = Box(*BOX_SIZE)
     props = ProximityProperties()
     AddContactMaterial(friction=_friction(), properties=props)
-    AddCompliantHydroelasticProperties(0.01, BOX_HYDROELASTIC_MODULUS, props)
-    props.AddProperty("material", "relaxation_time", BOX_RELAXATION_TIME)
+    AddRigidHydroelasticProperties(0.01, props)  # a box needs no resolution: any hint serves
+    props.AddProperty("material", "relaxation_time", 0.0)  # the pair's τ is the table's
     plant.RegisterVisualGeometry(
         body, RigidTransform(), shape, name, np.array([0.85, 0.3, 0.2, 1.0])
     )

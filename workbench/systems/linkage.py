@@ -101,6 +101,13 @@ class CylinderLinkage(LeafSystem):
             out.append((h, -k * p * math.sin(angle) / h))
         return out
 
+    def strokes_and_arms(self, theta: list) -> tuple[list, list]:
+        """(q [m], dq/dθ [m/rad]) per joint at angles `theta` (a list; the outputs' kernel,
+        shared with `workbench.systems.pneumatic_drive.PneumaticDrive`)."""
+        lengths = self._lengths_and_arms(theta)
+        return ([h - m[2] for (h, _), m in zip(lengths, self._mounts)],
+                [arm for _, arm in lengths])
+
     def _CalcStroke(self, context: Context, output: BasicVector) -> None:
         theta = self._joint_state.Eval(context)[: self._n].tolist()
         lengths = self._lengths_and_arms(theta)

@@ -424,12 +424,14 @@ class PneumaticCylinder(LeafSystem):
             low, high = min(p, p_source), max(p, p_source)
         return p
 
-    def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
+    # ------------------------------------------------------------------ list kernels
+    # The update and outputs on plain lists (x the state as a list), shared with
+    # `workbench.systems.pneumatic_drive.PneumaticDrive` so both run the same arithmetic.
+
+    def chamber_update(self, x: list, strokes: list, commands: list, supply: list) -> list:
+        """The state after one period (list of size 5N) from state `x`, the sampled strokes
+        [m], valve commands (clipped to [−1, 1]) and absolute supply pressures [Pa]."""
         n = self._n
-        x = context.get_discrete_state(self._state_index).get_value().tolist()
-        strokes = self._stroke.Eval(context).tolist()
-        commands = self._valve_command.Eval(context).tolist()
-        supply = context.get_numeric_parameter(self._supply_index).get_value().tolist()
         x_next = list(x)
         mass_per_pv = 1.0 / (self._poly * self._rt)
         for i in range(n):
@@ -448,12 +450,10 @@ class PneumaticCylinder(LeafSystem):
             x_next[i], x_next[n + i], x_next[2 * n + i] = p1_next, p2_next, s
             x_next[3 * n + i] += supplied
             x_next[4 * n + i] += exhausted
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector(x_next)
+        return x_next
 
-    def _CalcForce(self, context: Context, output: BasicVector) -> None:
-        x = context.get_discrete_state(self._state_index).get_value().tolist()
-        strokes = self._stroke.Eval(context).tolist()
-        velocities = self._stroke_velocity.Eval(context).tolist()
+    def piston_forces(self, x: list, strokes: list, velocities: list) -> list:
+        """F [N] per cylinder (the ``force`` output) at state `x`, strokes and velocities."""
         force = [0.0] * self._n
         for i, (s, v) in enumerate(zip(strokes, velocities)):
             length, a1, a2, a_rod, _, _, f_c, b, v_s, k_stop, c_stop = self._geometry[i]
@@ -464,19 +464,15 @@ class PneumaticCylinder(LeafSystem):
             elif s > length:
                 f += min(0.0, -k_stop * (s - length) - c_stop * v)
             force[i] = f
-        output.SetFromVector(force)
+        return force
 
-    def _CalcPressures(self, context: Context, output: BasicVector) -> None:
-        x = context.get_discrete_state(self._state_index).get_value().tolist()
-        strokes = self._stroke.Eval(context).tolist()
+    def pressure_list(self, x: list, strokes: list) -> list:
+        """[p1 (N); p2 (N)] [Pa] (the ``chamber_pressures`` output) at state `x`, strokes."""
         pressures = [self._chamber_pressures(i, x, s) for i, s in enumerate(strokes)]
-        output.SetFromVector([p[0] for p in pressures] + [p[1] for p in pressures])
+        return [p[0] for p in pressures] + [p[1] for p in pressures]
 
-    def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
-        x = context.get_discrete_state(self._state_index).get_value().tolist()
-        strokes = self._stroke.Eval(context).tolist()
-        commands = self._valve_command.Eval(context).tolist()
-        supply = context.get_numeric_parameter(self._supply_index).get_value().tolist()
+    def supply_flows(self, x: list, strokes: list, commands: list, supply: list) -> list:
+        """Mass flow from the supply [kg/s] per cylinder (the ``supply_mass_flow`` output)."""
         flow = [0.0] * self._n
         for i, (s, u) in enumerate(zip(strokes, commands)):
             u = min(max(u, -1.0), 1.0)
@@ -484,7 +480,37 @@ class PneumaticCylinder(LeafSystem):
                 p1, p2 = self._chamber_pressures(i, x, s)
                 p = p1 if u > 0.0 else p2
                 flow[i] = self._flow(p, supply[i], self._area_e[i] * abs(u))[0]
-        output.SetFromVector(flow)
+        return flow
+
+    # ------------------------------------------------------------------ the system
+
+    def _state_list(self, context: Context) -> list:
+        return context.get_discrete_state(self._state_index).get_value().tolist()
+
+    def _supply_list(self, context: Context) -> list:
+        return context.get_numeric_parameter(self._supply_index).get_value().tolist()
+
+    def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        x_next = self.chamber_update(self._state_list(context),
+                                     self._stroke.Eval(context).tolist(),
+                                     self._valve_command.Eval(context).tolist(),
+                                     self._supply_list(context))
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(x_next)
+
+    def _CalcForce(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.piston_forces(self._state_list(context),
+                                                self._stroke.Eval(context).tolist(),
+                                                self._stroke_velocity.Eval(context).tolist()))
+
+    def _CalcPressures(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.pressure_list(self._state_list(context),
+                                                self._stroke.Eval(context).tolist()))
+
+    def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.supply_flows(self._state_list(context),
+                                               self._stroke.Eval(context).tolist(),
+                                               self._valve_command.Eval(context).tolist(),
+                                               self._supply_list(context)))
 
     def _CalcAirMass(self, context: Context, output: BasicVector) -> None:
         n = self._n
