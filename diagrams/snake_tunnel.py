@@ -40,6 +40,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from diagrams.snake_scenario import SnakeScenario
 from workbench.clearance import ClearanceMonitor, ContactForceMonitor, centerline_clearance
+from workbench.errors import bad_value
 from workbench.kinematics.snake import FtlMotion, follow_the_leader_rates
 from workbench.planning.tangent_arc import TangentArcPath, plan_path
 from workbench.planning.time_laws import quintic_blend
@@ -168,10 +169,19 @@ def PlanSnakePath(scenario: SnakeScenario) -> SnakePlan:
     v = np.hstack([motion.joint_velocities[:, 0], zeros, motion.phi_dot])
     a = np.hstack([motion.joint_accelerations[:, 0], zeros, motion.phi_ddot])
     walls = [np.asarray(tunnel.wall_a, float), np.asarray(tunnel.wall_b, float)]
+    planned_clearance = float(centerline_clearance(joints, walls).min())
+    # The planner keeps the links' centre lines clear; the capsules and fins have thickness.
+    thickness = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
+    if thickness >= planned_clearance:
+        raise bad_value(
+            "arm.link_radius + tunnel.wall_thickness/2", round(thickness, 6),
+            f"must stay below the planned centre-line clearance {planned_clearance:.4g} m "
+            f"(r = {scenario.path.radius:g} m), or the links start inside the walls",
+        )
     return SnakePlan(
         tunnel=tunnel, path=path, radius=scenario.path.radius, s_start=s_start, s_mouth=s_mouth,
         s_end=s_end, folded=folded, times=times, s_tip=s_tip, motion=motion, q=q, v=v, a=a,
-        link_lengths=lengths, planned_clearance=float(centerline_clearance(joints, walls).min()),
+        link_lengths=lengths, planned_clearance=planned_clearance,
     )
 
 

@@ -311,7 +311,9 @@ def claims(summary: dict) -> list[ClaimResult]:
         f". {counts['ok']} of {counts['cases']} (n, r) planned ({counts['failed']} rejected); "
         f"least planned centre-line clearance {h['min_planned_centerline_clearance_m'] * 1e3:.1f} mm")
     if agreement is not None:
-        text += f"; simulated peaks match the inverse dynamics within {agreement:.2%}"
+        text += (f"; on {len(checks)} simulated cases the logged peak differs from the "
+                 f"inverse-dynamics peak by up to {agreement:.2%} (the sweep's figures are "
+                 "the inverse dynamics, so they may overstate a simulated peak by that much)")
     return [ClaimResult(
         claim="C9", holds=None, ours=text,
         links=[f"{NAME}/peak_torque_heatmap.png", f"{NAME}/peak_torque_vs_links.png",

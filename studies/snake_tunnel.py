@@ -551,5 +551,9 @@ def claims(summary: dict) -> list[ClaimResult]:
         "controller, under normal gravity ψ1 holds the same moment; the straight start keeps "
         "the arm in line below the mouth, so the weight's moment arms stay short until the arm "
         "is in the tunnel. 'holds' is None when the verdict depends on the start; the text "
-        "does not say how its UM run started nor where gravity pointed.")
+        "does not say how its UM run started nor where gravity pointed. The base is ours too: "
+        "follow-the-leader holds every joint on the path, the first included, so the base "
+        "rides an actuated planar carriage along the path (the text hangs it at a fixed "
+        "(x0, y0, z0)); the φ1/ψ1 torques are for that moving base, and the carriage's forces "
+        "(summary.json, 'carriage') come on top of them.")
     return [c7, c8, c9]

@@ -399,8 +399,7 @@ def test_air_mass_is_conserved_isothermally():
     # The supply_mass_flow output is the orifice flow at the sampled state, not the step's
     # average: where a chamber sits near supply pressure (∂ṁ/∂p steep) the two part, so its
     # integral misses air use by O(10 %) at 1 ms — what cumulative_air_mass is for.
-    integrated = np.sum(supply_flow[0, :-1] * np.diff(t))
-    assert abs(integrated / supplied[-1] - 1) > 0.05
+    # (Not asserted: a sampled flow that happens to integrate well is no fault.)
 
 
 # ---------------------------------------------------------------- linkage

@@ -214,3 +214,18 @@ def test_unknown_tunnel_file_is_named():
 def test_a_radius_above_the_width_is_rejected():
     with pytest.raises(WorkbenchInputError, match=r"radius = 0\.085.*narrowest width"):
         PlanSnakePath(_scenario(**{"path.radius": 0.085, "path.fold": False}))
+
+
+@pytest.mark.parametrize("overrides", [{"arm.link_radius": 0.03},
+                                       {"tunnel.wall_thickness": 0.1}])
+def test_links_or_walls_too_thick_for_the_planned_clearance_are_rejected(overrides):
+    # Planned centre-line clearance at r = 0.057 m is 23 mm; ρ + w/2 of 31 mm / 58 mm would
+    # start the capsules inside the fins.
+    with pytest.raises(WorkbenchInputError,
+                       match=r"arm\.link_radius \+ tunnel\.wall_thickness/2 = .*centre-line"):
+        PlanSnakePath(_scenario(**overrides))
+
+
+def test_the_default_thicknesses_leave_the_links_clear():
+    plan = PlanSnakePath(_scenario())
+    assert 0.008 + 0.002 / 2 < plan.planned_clearance

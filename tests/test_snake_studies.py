@@ -56,10 +56,11 @@ def test_snake_tunnel_quick_numbers(tunnel_quick):
     # In-plane gravity loads φ1, normal gravity ψ1; the same motion either way.
     assert plane["peak_joint"] == "phi1" and normal["peak_joint"] == "psi1"
     assert plane["jumps"]["count"] == normal["jumps"]["count"]
-    # The author's number: 0.372 kgf·m = 37.2 kgf·cm, within 45 kgf·cm.
-    assert plane["peak_kgf_cm"] == pytest.approx(37.2, abs=0.1)
-    # ψ1 under normal gravity holds the static moment of the horizontal start, m g l n²/2.
+    # ψ1 under normal gravity holds the static moment of the horizontal start, m g l n²/2;
+    # under in-plane gravity φ1 holds the same moment at rest and more while the arm moves.
     static = horizontal_static_torques([0.1] * 7, [0.15] * 7, 9.81)[0]
+    assert static < plane["peak_N_m"] < 1.25 * static
+    assert plane["peak_kgf_cm"] <= 45.0  # the dissertation's bound for the lab arm (C9)
     assert normal["peak_N_m"] == pytest.approx(static, rel=1e-3)
     assert plane["peak_torque"]["kgf_m"]["phi1"] == pytest.approx(plane["peak_N_m"] / KGF)
 
@@ -79,7 +80,7 @@ def test_snake_tunnel_claims_carry_the_numbers(tunnel_quick):
     assert str(plane["jumps"]["count"]) in c8.ours
 
 
-def test_snake_links_quick(tmp_path):
+def test_snake_links_quick(tmp_path, tunnel_quick):
     from studies import snake_links
 
     out = tmp_path / snake_links.NAME
@@ -92,8 +93,10 @@ def test_snake_links_quick(tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == 9 and "peak_in_plane_kgf_cm" in rows[0]
     cases = summary["cases"]
-    # 7 links at r_4 is the lab scenario: the same 37.2 kgf·cm as the simulation.
-    assert cases["n7_r4"]["peak_in_plane_kgf_cm"] == pytest.approx(37.2, abs=0.1)
+    # 7 links at r_4 is the lab scenario: its inverse-dynamics peak is the simulated
+    # computed-torque run's of snake-tunnel (an independent path: plant, drive, loggers).
+    simulated = tunnel_quick[1]["runs"]["lab_folded_in_plane"]["peak_kgf_cm"]
+    assert cases["n7_r4"]["peak_in_plane_kgf_cm"] == pytest.approx(simulated, rel=0.01)
     # Simulated and inverse-dynamics peaks agree (the validation case).
     (check,) = summary["validation"]
     assert check["sim_vs_id_in_plane_rel"] < 1e-3 and check["sim_vs_id_normal_rel"] < 1e-3
