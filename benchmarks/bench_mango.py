@@ -16,49 +16,29 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import platform
-import resource
 import time
 from pathlib import Path
+
+from benchmarks._timing import best_wall, in_fresh_process, speed_figures
 
 RESULTS = Path(__file__).with_name("results")
 CASES = (("mango-carry", "pneumatic"), ("mango-carry", "ideal"), ("mango-carry-3", "pneumatic"),
          ("mango-carry-3", "ideal"))
 
 
-def _entry(name):
-    from diagrams import ScenarioEntry, scenarios
-    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
-    from diagrams.mango_scenario import MangoScenario
-
-    return scenarios().get(name) or ScenarioEntry(
-        name, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry)
-
-
 def _measure(name: str, kind: str, repeats: int, overrides: dict) -> dict:
-    from pydrake.systems.analysis import Simulator
-
     from diagrams.mango_carry import MakeBareMangoDiagram, MakeMangoCarryDiagram, PlanMangoCarry
 
-    scenario = _entry(name).load({"drive.kind": kind, **overrides})
+    from diagrams import get_scenario
+
+    scenario = get_scenario(name).load({"drive.kind": kind, **overrides})
     duration = scenario.sim_duration
     plans = []
     for _ in range(max(repeats, 5)):
         start = time.perf_counter()
         PlanMangoCarry(scenario)
         plans.append(time.perf_counter() - start)
-
-    def best_wall(make):
-        walls = []
-        for _ in range(repeats):
-            diagram, context = make()
-            simulator = Simulator(diagram, context)
-            simulator.Initialize()
-            start = time.perf_counter()
-            simulator.AdvanceTo(duration)
-            walls.append(time.perf_counter() - start)
-        return min(walls)
 
     def full():
         built = MakeMangoCarryDiagram(scenario)
@@ -73,22 +53,14 @@ def _measure(name: str, kind: str, repeats: int, overrides: dict) -> dict:
     start = time.perf_counter()
     MakeMangoCarryDiagram(scenario)
     build = time.perf_counter() - start
-    full_wall, bare_wall = best_wall(full), best_wall(bare)
+    full_wall, bare_wall = best_wall(full, duration, repeats), best_wall(bare, duration, repeats)
     return {
         "scenario": name, "drive": kind, "robots": scenario.num_robots,
-        "simulated_s": duration, "time_step_s": scenario.time_step,
+        "time_step_s": scenario.time_step,
         "log_period_s": scenario.log_period,
         "plan_s": min(plans), "plan_samples": int(round(duration / 0.01)) + 1,
-        "build_s": build, "full_wall_s": full_wall, "bare_wall_s": bare_wall,
-        "full_real_time_factor": duration / full_wall,
-        "bare_real_time_factor": duration / bare_wall,
-        "full_over_bare": full_wall / bare_wall,
-        "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "build_s": build, **speed_figures(duration, full_wall, bare_wall),
     }
-
-
-def _child(args):
-    return _measure(*args)
 
 
 def main() -> None:
@@ -97,11 +69,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="a 1 s run")
     args = parser.parse_args()
     overrides = {"duration": 1.0} if args.quick else {}
-    context = multiprocessing.get_context("spawn")
     rows = []
     for name, kind in CASES:
-        with context.Pool(1) as pool:
-            row = pool.apply(_child, ((name, kind, args.repeats, overrides),))
+        row = in_fresh_process(_measure, name, kind, args.repeats, overrides)
         rows.append(row)
         print(f"{name:14s} {kind:9s} full {row['full_real_time_factor']:5.2f}x real time "
               f"({row['full_wall_s']:.2f} s for {row['simulated_s']:.2f} s), bare "

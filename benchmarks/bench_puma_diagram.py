@@ -17,11 +17,11 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
-import multiprocessing
 import platform
-import resource
 import time
 from pathlib import Path
+
+from benchmarks._timing import best_wall, in_fresh_process, speed_figures
 
 RESULTS = Path(__file__).with_name("results")
 #: The position-control run of 1.2.5 and the position–force run of 1.2.9 (whose force loop —
@@ -30,8 +30,6 @@ SCENARIOS = ("puma-sphere-position", "puma-sphere-force")
 
 
 def _measure(scenario_name: str, model: str, repeats: int, overrides: dict) -> dict:
-    from pydrake.systems.analysis import Simulator
-
     from diagrams import get_scenario
     from diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassageDiagram
 
@@ -39,46 +37,21 @@ def _measure(scenario_name: str, model: str, repeats: int, overrides: dict) -> d
     scenario = entry.load({"contact.model": model, **overrides})
     duration = scenario.sim_duration
 
-    def best_wall(make):
-        walls = []
-        for _ in range(repeats):
-            diagram, station = make()
-            simulator = Simulator(diagram)
-            simulator.Initialize()
-            start = time.perf_counter()
-            simulator.AdvanceTo(duration)
-            walls.append(time.perf_counter() - start)
-        return min(walls)
-
     start = time.perf_counter()
     MakePumaMassageDiagram(scenario)
     build = time.perf_counter() - start
-    def full_diagram():
-        built = MakePumaMassageDiagram(scenario)
-        return built.diagram, built.station
-
-    full = best_wall(full_diagram)
-    bare = best_wall(lambda: MakeBarePumaDiagram(scenario))
+    full = best_wall(lambda: MakePumaMassageDiagram(scenario).diagram, duration, repeats)
+    bare = best_wall(lambda: MakeBarePumaDiagram(scenario)[0], duration, repeats)
     return {
         "scenario": scenario_name,
         "contact_model": model,
-        "simulated_s": duration,
         "time_step_s": scenario.time_step,
         "log_period_s": scenario.log_period,
         "tissue_resolution_hint_m": scenario.contact.tissue_resolution_hint,
         "tool_resolution_hint_m": scenario.contact.tool_resolution_hint,
         "build_and_plan_s": build,
-        "full_wall_s": full,
-        "bare_wall_s": bare,
-        "full_real_time_factor": duration / full,
-        "bare_real_time_factor": duration / bare,
-        "full_over_bare": full / bare,
-        "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        **speed_figures(duration, full, bare),
     }
-
-
-def _child(args):
-    return _measure(*args)
 
 
 def main() -> None:
@@ -87,11 +60,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="a 1 s traverse")
     args = parser.parse_args()
     overrides = {"path.traverse_time": 1.0} if args.quick else {}
-    context = multiprocessing.get_context("spawn")
     rows = []
     for name, model in itertools.product(SCENARIOS, ("hydroelastic", "kelvin_voigt")):
-        with context.Pool(1) as pool:
-            row = pool.apply(_child, ((name, model, args.repeats, overrides),))
+        row = in_fresh_process(_measure, name, model, args.repeats, overrides)
         rows.append(row)
         print(
             f"{name:22s} {model:13s} full {row['full_real_time_factor']:5.2f}x real time "

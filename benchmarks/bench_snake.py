@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import platform
-import resource
 import time
 from pathlib import Path
 
 import numpy as np
+
+from benchmarks._timing import best_wall, in_fresh_process, speed_figures
 
 RESULTS = Path(__file__).with_name("results")
 
@@ -38,17 +38,15 @@ def _best(function, repeats: int) -> float:
 
 
 def _planning(repeats: int) -> dict:
-    from diagrams import SCENARIO_DIR
-    from diagrams.snake_scenario import SnakeScenario
+    from diagrams import get_scenario
     from diagrams.snake_tunnel import _load_tunnel, _plan_geometry
     from workbench.planning.tangent_arc import plan_path
     from workbench.planning.tunnel import load_tunnel
-    from workbench.scenario_io import load_scenario
 
     tunnel = load_tunnel("appendix2")
     plan_s = _best(lambda: plan_path(tunnel, 0.057, lead_in=0.7, lead_out=0.05), 20 * repeats)
     load_s = _best(lambda: load_tunnel("appendix2"), 20 * repeats)
-    scenario = load_scenario(SnakeScenario, SCENARIO_DIR / "snake-tunnel-lab.yaml")
+    scenario = get_scenario("snake-tunnel-lab").load()
     lab_tunnel = _load_tunnel(scenario)
     folded_s = _best(lambda: _plan_geometry(scenario, lab_tunnel), repeats)
     return {
@@ -77,47 +75,26 @@ def _ik(repeats: int, samples: int = 5000) -> dict:
 
 
 def _diagram(name: str, repeats: int, overrides: dict) -> dict:
-    from pydrake.systems.analysis import Simulator
-
-    from diagrams import SCENARIO_DIR
-    from diagrams.snake_scenario import SnakeScenario
+    from diagrams import get_scenario
     from diagrams.snake_tunnel import MakeBareSnakeDiagram, MakeSnakeTunnelDiagram
-    from workbench.scenario_io import load_scenario
 
-    scenario = load_scenario(SnakeScenario, SCENARIO_DIR / f"{name}.yaml", overrides)
+    scenario = get_scenario(name).load(overrides)
     duration = scenario.sim_duration
-
-    def best_wall(make):
-        walls = []
-        for _ in range(repeats):
-            diagram = make()
-            simulator = Simulator(diagram)
-            simulator.Initialize()
-            start = time.perf_counter()
-            simulator.AdvanceTo(duration)
-            walls.append(time.perf_counter() - start)
-        return min(walls)
 
     start = time.perf_counter()
     MakeSnakeTunnelDiagram(scenario)
     build = time.perf_counter() - start
-    full = best_wall(lambda: MakeSnakeTunnelDiagram(scenario).diagram)
-    bare = best_wall(lambda: MakeBareSnakeDiagram(scenario)[0])
+    full = best_wall(lambda: MakeSnakeTunnelDiagram(scenario).diagram, duration, repeats)
+    bare = best_wall(lambda: MakeBareSnakeDiagram(scenario)[0], duration, repeats)
     return {
         "scenario": name,
         "drive": scenario.drive.kind,
         "gravity": scenario.gravity,
-        "simulated_s": duration,
         "time_step_s": scenario.time_step,
         "log_period_s": scenario.log_period,
         "build_and_plan_s": build,
-        "full_wall_s": full,
-        "bare_wall_s": bare,
-        "full_real_time_factor": duration / full,
-        "bare_real_time_factor": duration / bare,
-        "full_over_bare": full / bare,
+        **speed_figures(duration, full, bare),
         "rtf_target": 2.0,
-        "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
 
 
@@ -142,9 +119,7 @@ def main() -> None:
         f"{ik['ftl_rates_17_links_samples_per_s']:.0f} samples/s (target ≥ 2000)"
     )
     overrides = {"duration": 5.0} if args.quick else {}
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(1) as pool:
-        row = pool.apply(_child, (("snake-tunnel-um", args.repeats, overrides),))
+    row = in_fresh_process(_diagram, "snake-tunnel-um", args.repeats, overrides)
     print(
         f"snake-tunnel-um: full {row['full_real_time_factor']:.2f}x real time "
         f"({row['full_wall_s']:.2f} s for {row['simulated_s']:.1f} s), bare "

@@ -586,18 +586,14 @@ def SimulateMangoCarry(
 ) -> tuple[MangoRun, MangoCarryDiagram]:
     """Builds and runs one scenario; returns the logged run and the built Diagram."""
     from workbench.simulation import RunDiagram
-    from workbench.viz.meshcat_tools import start_recording
 
     built = MakeMangoCarryDiagram(scenario, meshcat=meshcat)
     start = time.perf_counter()
 
-    def _before_run(_simulator):
-        if record and built.meshcat is not None:
-            start_recording(built.meshcat)
-
     simulator = RunDiagram(
         built.diagram, scenario.sim_duration, context=built.CreateInitialContext(),
-        label=built.diagram.get_name(), progress=progress, before_run=_before_run,
+        label=built.diagram.get_name(), progress=progress,
+        recording=built.meshcat if record else None,
     )
     wall = time.perf_counter() - start
     return ReadMangoRun(built, simulator.get_context(), wall), built

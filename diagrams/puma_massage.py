@@ -304,21 +304,16 @@ def SimulatePumaMassage(
     import time
 
     from workbench.simulation import RunDiagram
-    from workbench.viz.meshcat_tools import start_recording
 
     built = MakePumaMassageDiagram(scenario, meshcat=meshcat)
     start = time.perf_counter()
-
-    def _before_run(_simulator):
-        if record and built.meshcat is not None:
-            start_recording(built.meshcat)
 
     simulator = RunDiagram(
         built.diagram,
         scenario.sim_duration,
         label=built.diagram.get_name(),
         progress=progress,
-        before_run=_before_run,
+        recording=built.meshcat if record else None,
     )
     wall = time.perf_counter() - start
     context = simulator.get_context()

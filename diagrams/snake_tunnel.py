@@ -504,18 +504,13 @@ def SimulateSnakeTunnel(
 ) -> tuple[SnakeRun, SnakeTunnelDiagram]:
     """Builds and runs one scenario; returns the logged run and the built Diagram."""
     from workbench.simulation import RunDiagram
-    from workbench.viz.meshcat_tools import start_recording
 
     built = MakeSnakeTunnelDiagram(scenario, meshcat=meshcat)
-
-    def _before_run(_simulator):
-        if record and built.meshcat is not None:
-            start_recording(built.meshcat)
 
     start = time.perf_counter()
     simulator = RunDiagram(
         built.diagram, scenario.sim_duration, label=built.diagram.get_name(),
-        progress=progress, before_run=_before_run,
+        progress=progress, recording=built.meshcat if record else None,
     )
     wall = time.perf_counter() - start
     context = simulator.get_context()

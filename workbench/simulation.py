@@ -22,17 +22,20 @@ def RunDiagram(
     label: str = "simulate",
     progress: bool | None = None,
     chunks: int = 50,
-    before_run=None,
+    recording=None,
 ) -> Simulator:
     """Simulates `diagram` from `context` (default: its default context) for `duration` s.
 
-    `before_run(simulator)` is called after Initialize (e.g. to start a Meshcat recording).
+    `recording` (workbench.viz.meshcat_tools.MeshcatHandles or None): Meshcat handles whose
+    recording starts after Initialize, so a replay holds exactly the simulated run.
     Progress goes to stderr when it is a terminal (or when `progress` is True).
     """
     simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
     simulator.Initialize()
-    if before_run is not None:
-        before_run(simulator)
+    if recording is not None:
+        from workbench.viz.meshcat_tools import start_recording
+
+        start_recording(recording)
     root = simulator.get_context()
     bar = Progress(label, total=duration, unit="s", enabled=progress)
     t0 = root.get_time()

@@ -59,6 +59,7 @@ import math
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, NumericParameterIndex
 
 from workbench.errors import bad_value
+from workbench.systems.contexts import own_context
 
 _PARAMETER_RULES = {
     # name: (lower bound, bound is inclusive, units and meaning for the message)
@@ -192,15 +193,6 @@ class ForceControlLaw(LeafSystem):
         """True when the system implements the general form (12)."""
         return self._general
 
-    def _own_context(self, context: Context) -> Context:
-        # Accept this system's context or the root context of a Diagram that contains it, so a
-        # sweep can set gains on the Simulator's context directly.
-        try:
-            self.ValidateContext(context)
-            return context
-        except RuntimeError:
-            return self.GetMyMutableContextFromRoot(context)
-
     def _value(self, context: Context, name: str) -> float:
         return float(context.get_numeric_parameter(self._parameter_index[name]).GetAtIndex(0))
 
@@ -212,13 +204,13 @@ class ForceControlLaw(LeafSystem):
         system's context or a root context containing it); other contexts keep theirs."""
         k_pf = _checked("k_pf", k_pf)
         k_vf = critical_damping(k_pf) if k_vf is None else _checked("k_vf", k_vf)
-        context = self._own_context(context)
+        context = own_context(self, context)
         self._set(context, "k_pf", k_pf)
         self._set(context, "k_vf", k_vf)
 
     def get_gains(self, context: Context) -> tuple[float, float]:
         """Returns (k_pf [1/s²], k_vf [1/s]) in `context` (own or root)."""
-        context = self._own_context(context)
+        context = own_context(self, context)
         return self._value(context, "k_pf"), self._value(context, "k_vf")
 
     def set_model(
@@ -235,13 +227,13 @@ class ForceControlLaw(LeafSystem):
             for name, value in (("mass", mass), ("environment_stiffness", environment_stiffness))
             if value is not None
         }
-        context = self._own_context(context)
+        context = own_context(self, context)
         for name, value in updates.items():
             self._set(context, name, value)
 
     def get_model(self, context: Context) -> tuple[float, float]:
         """Returns (m [kg], k_p [N/m]) in `context` (own or root)."""
-        context = self._own_context(context)
+        context = own_context(self, context)
         return self._value(context, "mass"), self._value(context, "environment_stiffness")
 
     def _CalcToolForce(self, context: Context, output: BasicVector) -> None:

@@ -93,6 +93,7 @@ from workbench.pneumatic_params import (
     PneumaticDriveParams,
     ProportionalValveParams,
 )
+from workbench.systems.contexts import own_context
 
 
 def _orifice_constants(k: float) -> tuple[float, float, float]:
@@ -352,7 +353,7 @@ class PneumaticCylinder(LeafSystem):
             raise bad_value("chamber pressures", p.tolist(), "finite and > 0 Pa absolute")
         if not np.all((s >= 0) & (s <= self._stroke_length)):
             raise bad_value("stroke", s.tolist(), f"within [0, {self._stroke_length.tolist()}] m")
-        context = self._own_context(context)
+        context = own_context(self, context)
         x = context.get_discrete_state(self._state_index).get_value().copy()
         x[: 2 * n], x[2 * n : 3 * n] = p, s
         context.SetDiscreteState(self._state_index, x)
@@ -362,17 +363,10 @@ class PneumaticCylinder(LeafSystem):
         gauge = np.broadcast_to(np.asarray(supply_pressure_gauge, dtype=float), (self._n,))
         if not np.all(np.isfinite(gauge) & (gauge > 0)):
             raise bad_value("supply_pressure_gauge", gauge.tolist(), "finite and > 0 Pa gauge")
-        context = self._own_context(context)
+        context = own_context(self, context)
         context.get_mutable_numeric_parameter(self._supply_index).SetFromVector(
             gauge + self._p_atm
         )
-
-    def _own_context(self, context: Context) -> Context:
-        try:
-            self.ValidateContext(context)
-            return context
-        except RuntimeError:
-            return self.GetMyMutableContextFromRoot(context)
 
     # ------------------------------------------------------------------ the model
 

@@ -30,6 +30,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Leaf
 
 from workbench.errors import bad_value
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
+from workbench.systems.contexts import own_context
 from workbench.systems.linkage import CylinderLinkage
 from workbench.systems.pneumatic_cylinder import PneumaticCylinder
 from workbench.systems.stroke_controller import StrokeController
@@ -170,10 +171,7 @@ class PneumaticDrive(LeafSystem):
         scalar), as `PneumaticCylinder.SetChamberPressures`, in `context` (own or root)."""
         own = self._cylinders.CreateDefaultContext()
         self._cylinders.SetChamberPressures(own, p_cap, p_rod, stroke)
-        try:
-            self.ValidateContext(context)
-        except RuntimeError:
-            context = self.GetMyMutableContextFromRoot(context)
+        context = own_context(self, context)
         x = context.get_discrete_state(self._state_index).get_value().copy()
         x[: self._num_cylinder_states] = own.get_discrete_state_vector().CopyToVector()
         context.SetDiscreteState(self._state_index, x)

@@ -75,6 +75,7 @@ from workbench.pneumatic_params import (
     StrokeControllerGains,
     validate_gains,
 )
+from workbench.systems.contexts import own_context
 
 _INTEGRAL_ZONE = 0.002
 """[m] The integrator runs only within this stroke error: a large step is the PD's to make
@@ -224,10 +225,7 @@ class StrokeController(LeafSystem):
             raise bad_value("gains", len(gains), f"one StrokeControllerGains or {self._n}")
         for g in gains:
             validate_gains(g)
-        try:
-            self.ValidateContext(context)
-        except RuntimeError:
-            context = self.GetMyMutableContextFromRoot(context)
+        context = own_context(self, context)
         for name, index in self._gain_index.items():
             context.get_mutable_numeric_parameter(index).SetFromVector(
                 [getattr(g, name) for g in gains]
