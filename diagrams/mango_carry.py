@@ -39,7 +39,7 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from diagrams.mango_scenario import MangoScenario
-from workbench.errors import WorkbenchInputError
+from workbench.errors import WorkbenchInputError, bad_value
 from workbench.grasp import AddMangoCarryScene, GraspForces, MangoCarryScene
 from workbench.kinematics import mango
 from workbench.mango_model import BOX_MASS, BOX_SIZE, mango_plant_config
@@ -280,7 +280,8 @@ def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray)
             u_index.append(robot.actuators[j].input_start())
     system = builder.AddNamedSystem("drive", PneumaticDrive(
         drive.pneumatic, drive.stroke_gains, mango_mounts(n), time_step=scenario.time_step,
-        substeps=drive.substeps, state_size=nq + plant.num_velocities(),
+        substeps=drive.substeps, control_period=drive.control_period,
+        state_size=nq + plant.num_velocities(),
         position_indices=q_index, velocity_indices=v_index,
         actuation_size=plant.num_actuators(), actuation_indices=u_index, actuation_offset=u0))
     stroke_programme = builder.AddNamedSystem(
@@ -297,6 +298,12 @@ def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray)
 def _AddComposedPneumaticDrive(builder, scenario, station: MangoStation, feedforward) -> None:
     plant, scene, n = station.plant, station.scene, station.carry.num_robots
     drive = scenario.drive
+    if drive.substeps != 1 or abs(drive.control_period - scenario.time_step) > 1e-12:
+        # The separate systems sample the controller at every plant step and hold the strokes
+        # over the substeps: PneumaticDrive's timing only for one substep and T_c = h.
+        raise bad_value("drive.control_period", drive.control_period,
+                        f"= time_step = {scenario.time_step} with drive.substeps = 1 for the "
+                        "composed drive (the merged PneumaticDrive takes any)")
     # [θ1, θ2 of every robot; their rates] out of the plant's full state [q; v].
     nq = plant.num_positions()
     S = np.zeros((4 * n, nq + plant.num_velocities()))

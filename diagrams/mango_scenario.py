@@ -137,7 +137,11 @@ class MangoDriveConfig:
     stroke_gains: StrokeControllerGains = field(default_factory=StrokeControllerGains)
     """k_p, k_d, k_ff, k_f of the stroke controller (workbench/systems/stroke_controller.py)."""
     substeps: int = 1
-    """Implicit-Euler substeps of the chamber flow per plant step (PneumaticCylinder)."""
+    """Flow steps of the chambers per plant step (linearly-implicit Euler each; the strokes
+    carried on at their sampled rates within the step, `PneumaticDrive`)."""
+    control_period: float = 0.001
+    """[s] The stroke controller's sampling period (1 kHz; its command held in between), a
+    whole multiple of time_step/substeps: the controller's own, whatever the plant's step."""
 
     def validate(self) -> None:
         if self.kind not in DRIVE_KINDS:
@@ -148,6 +152,8 @@ class MangoDriveConfig:
         validate_gains(self.stroke_gains, prefix="drive.stroke_gains")
         if isinstance(self.substeps, bool) or not (1 <= self.substeps <= 100):
             raise bad_value("drive.substeps", self.substeps, "an integer in 1..100")
+        if not (math.isfinite(self.control_period) and 0.0 < self.control_period <= 0.02):
+            raise bad_value("drive.control_period", self.control_period, "a period in (0, 0.02] s")
 
 
 @dataclass
@@ -161,7 +167,8 @@ class MangoScenario:
     settle_time: float = 0.5
     """Time simulated after the move ends when `duration` is None [s]."""
     time_step: float = 0.001
-    """Discrete step of the plant (SAP) and of the valves and chambers [s]."""
+    """Discrete step of the plant (SAP) and of the pneumatic drive's update [s] (the chambers
+    take `drive.substeps` flow steps in it; the controller keeps `drive.control_period`)."""
     log_period: float = 0.01
     """Sampling period of the logged signals [s]."""
     gravity: float = 9.81
@@ -199,6 +206,12 @@ class MangoScenario:
         for i, robot in enumerate(self.robots):
             robot.validate(i)
         self.drive.validate()
+        if self.drive.kind == "pneumatic":
+            flow_step = self.time_step / self.drive.substeps
+            ratio = self.drive.control_period / flow_step
+            if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+                raise bad_value("drive.control_period", self.drive.control_period,
+                                f"a whole multiple of time_step/drive.substeps = {flow_step:g} s")
 
     @property
     def move_end(self) -> float:

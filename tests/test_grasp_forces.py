@@ -80,9 +80,11 @@ def test_at_rest_the_grasps_carry_the_box_weight_equally():
     for forces, a, port, n_contacts in samples:
         assert n_contacts == 0  # lifted off the table
         assert_allclose(port, forces, atol=1e-15)  # the LeafSystem and the function agree
-        assert_allclose(a, 0.0, atol=1e-9)
         # At rest SAP's iterations stop at its relative tolerance (~1e-6 of the impulses): the
-        # balance is exact to a few µN (moving, below, it is 1e-10 N).
+        # balance is exact to a few µN (moving, below, it is 1e-10 N), the box's acceleration
+        # to that over its mass (measured 1.8e-6 m/s², worked out for the step from this state:
+        # the plant's ports are unsampled, `mango_plant_config`).
+        assert_allclose(a, 0.0, atol=1e-5 / BOX_MASS)
         assert_allclose(forces.sum(axis=0), [0, 0, BOX_MASS * G], atol=1e-5)
         assert_allclose(forces[:, 2], [BOX_MASS * G / 2] * 2, atol=1e-5)  # upwards, on the box
         assert_allclose(forces[:, :2], 0.0, atol=1e-5)

@@ -66,11 +66,13 @@ def test_held_still_in_the_air_the_grasps_carry_the_weight(kind):
 
 
 def test_moving_in_the_air_the_grasp_forces_obey_newton():
-    run, _ = _run(**{"drive.kind": "ideal", "path.lift": 0.02, "duration": 1.0,
-                     "log_period": 0.001})
     h = 0.001
+    run, _ = _run(**{"drive.kind": "ideal", "path.lift": 0.02, "duration": 1.0,
+                     "log_period": h, "time_step": h})
     a = np.diff(run.box_velocity[:, 3:], axis=0) / h  # the plant's own discrete step
-    total = run.grasp_forces.sum(axis=0)[1:]
+    # Unsampled ports (mango_plant_config): the forces logged at t_k are those of the step
+    # from t_k to t_k+1.
+    total = run.grasp_forces.sum(axis=0)[:-1]
     residual = BOX_MASS * a - total - [0.0, 0.0, -BOX_MASS * G]
     assert np.abs(residual[5:]).max() < 1e-8  # measured 4e-11 N
     # A real load along Ox: m·a_x(0) = 0.6·0.0888 N at the start, and the servos' fight.

@@ -22,7 +22,9 @@ from workbench.systems.pneumatic_drive import PneumaticDrive
 
 
 def _run(composed: bool, duration: float = 0.8):  # the path starts at 0.5 s
-    scenario = scenarios()["mango-carry"].load({"log_period": 0.005})
+    scenario = scenarios()["mango-carry"].load({  # the composed systems' timing: T_c = h
+        "log_period": 0.005, "time_step": 0.001, "drive.substeps": 1,
+        "drive.control_period": 0.001})
     built = MakeMangoCarryDiagram(scenario, composed_drive=composed)
     simulator = Simulator(built.diagram, built.CreateInitialContext())
     simulator.Initialize()
@@ -70,3 +72,56 @@ def test_default_layout_and_bad_indices():
     with pytest.raises(WorkbenchInputError, match="actuation_offset"):
         PneumaticDrive(PneumaticDriveParams(), StrokeControllerGains(), mango_mounts(1),
                        actuation_offset=[0.0, 0.0, 1.0])
+
+
+def _carry_forces(time_step: float, substeps: int, control_period: float = 0.001):
+    """Grasp forces in {S} (N, T, 3) of a 2.5 s carry on the table, logged every 10 ms."""
+    scenario = scenarios()["mango-carry"].load({
+        "time_step": time_step, "drive.substeps": substeps,
+        "drive.control_period": control_period, "path.duration": 2.5, "settle_time": 0.3})
+    built = MakeMangoCarryDiagram(scenario)
+    simulator = Simulator(built.diagram, built.CreateInitialContext())
+    simulator.AdvanceTo(scenario.sim_duration)
+    return ReadMangoRun(built, simulator.get_context()).grasp_forces
+
+
+def test_the_plant_step_leaves_the_grasp_forces_alone():
+    """The controller samples at its own 1 kHz, so a 2 ms plant step (two 1 ms flow steps)
+    must give the grasp forces of a 0.5 ms one: the step is numerics, not the model. This
+    caught the drive reading the plant's post-step state against the pre-step reference
+    (Drake's sampled output ports): the closed chain's integral-wound internal force then
+    moved by ~0.1 N per ms of step (0.77 N at 0.25 ms, 0.55 N at 2 ms)."""
+    fine, coarse = _carry_forces(0.0005, 1), _carry_forces(0.002, 2)
+    scale = np.abs(fine[..., :2]).max()
+    assert scale > 0.5  # the robots do push the box (measured ~1.4 N)
+    assert np.abs(coarse[..., :2] - fine[..., :2]).max() < 0.05 * scale
+
+
+def test_control_period_is_the_controllers_own():
+    """T_c sets the law's rate and the integral's step: with the command held for 2 ms the
+    valves get fewer distinct commands than with T_c = 1 ms, on the same 1 ms plant step."""
+    def commands(control_period):
+        scenario = scenarios()["mango-carry"].load({
+            "time_step": 0.001, "drive.control_period": control_period, "duration": 0.6,
+            "log_period": 0.001})
+        built = MakeMangoCarryDiagram(scenario)
+        simulator = Simulator(built.diagram, built.CreateInitialContext())
+        simulator.AdvanceTo(scenario.sim_duration)
+        return ReadMangoRun(built, simulator.get_context()).valve_command
+
+    u1, u2 = commands(0.001), commands(0.002)
+    moving = np.abs(np.diff(u1[0, :, 0])) > 1e-9
+    assert moving.mean() > 0.8  # at 1 kHz nearly every 1 ms sample is a new command
+    changes = np.abs(np.diff(u2[0, :, 0])) > 1e-9
+    assert 0.3 < changes.mean() < 0.6  # at 500 Hz every other one (held in between)
+
+
+@pytest.mark.parametrize("overrides, match", [
+    ({"time_step": 0.002, "drive.substeps": 1, "drive.control_period": 0.001},
+     "drive.control_period = 0.001: a whole multiple of time_step/drive.substeps = 0.002"),
+    ({"drive.control_period": 0.0}, "drive.control_period"),
+    ({"drive.control_period": 0.0015}, "whole multiple"),
+])
+def test_bad_control_period(overrides, match):
+    with pytest.raises(WorkbenchInputError, match=match):
+        scenarios()["mango-carry"].load(overrides)

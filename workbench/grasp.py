@@ -101,7 +101,9 @@ def AddGrasp(
 def grasp_forces(plant: MultibodyPlant, plant_context, grasps) -> np.ndarray:
     """(N, 3) force each gripper applies to the box at its grasp point, in {S} = W [N].
 
-    Read from the plant's (sampled) reaction forces, i.e. of the last discrete step.
+    Read from the plant's reaction forces: of the last discrete step if its output ports are
+    sampled (Drake's default), else of the step starting from this state (chapter 2's
+    `mango_plant_config`).
     """
     reactions = plant.get_reaction_forces_output_port().Eval(plant_context)
     return _forces_in_world(plant, plant_context, grasps, reactions)

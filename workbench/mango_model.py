@@ -120,13 +120,22 @@ class MangoModel:
 
 def mango_plant_config(time_step: float = 1e-3) -> MultibodyPlantConfig:
     """A discrete MultibodyPlantConfig with SAP (needed for the grasp constraints), hydroelastic
-    contact with point-contact fallback. Works on Drake 1.51 … 1.58."""
+    contact with point-contact fallback. Works on Drake 1.51 … 1.58.
+
+    Output ports unsampled: with Drake's default sampled ports, a discrete system updated at
+    the plant's instants (the pneumatic drive, the controller) reads the plant's state after
+    the step from the state port while the plant's own update read it before — the drive then
+    ran its law on x_{k+1} against the reference at t_k, a bias of h·q̇* that the closed
+    chain's integral action wound into an internal force moving ~0.1 N per ms of step
+    (tests/test_pneumatic_drive.py). Unsampled, both read x_k; the reaction forces are then
+    worked out for the logged state on demand, and the next step reuses that solve."""
     if not isinstance(time_step, (int, float)) or not 0.0 < time_step < float("inf"):
         raise bad_value("time_step", time_step, "need a finite number > 0 [s] (SAP is discrete)")
     return MultibodyPlantConfig(
         time_step=float(time_step),
         discrete_contact_approximation="sap",
         contact_model="hydroelastic_with_fallback",
+        use_sampled_output_ports=False,
     )
 
 

@@ -1,7 +1,7 @@
 # Chapter 2's claim that (28)-(30) extend to any number of robots: three ManGo robots carry
 # the box along Appendix 1's path; the third grips its front face (+y_G, along the path).
 description: "2.2.2: three ManGo robots carry the box along Appendix 1's path, pneumatic drive"
-time_step: 0.001
+time_step: 0.002          # [s] plant step; within 2.3 % of a 0.5 ms step's grasp forces (benchmarks/bench_mango_time_step.py)
 log_period: 0.01
 settle_time: 0.5
 path:
@@ -19,5 +19,7 @@ robots:
     grasp: [0.0, 0.05, 0.0]
 drive:
   kind: pneumatic
+  substeps: 2              # two 1 ms flow steps of the chambers per plant step
+  control_period: 0.001    # [s] the stroke controller at 1 kHz whatever the plant's step
   stroke_gains:
     k_i: 100.0   # integral action on the stroke error (workbench/systems/stroke_controller.py)

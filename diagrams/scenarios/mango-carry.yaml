@@ -1,7 +1,7 @@
 # Chapter 2 (2.2.2-2.3, Appendix 1): two ManGo robots carry the 0.6 kg box corner to corner
 # of the 0.5 x 0.5 m square in 5 s with a set orientation, the box lying on the table.
 description: "2.3: two ManGo robots carry the 0.6 kg box corner to corner (Appendix 1), pneumatic drive"
-time_step: 0.001
+time_step: 0.002          # [s] plant step; within 2.3 % of a 0.5 ms step's grasp forces (benchmarks/bench_mango_time_step.py)
 log_period: 0.01
 settle_time: 0.5
 path:
@@ -13,5 +13,7 @@ path:
 robots: []                 # Appendix 1's layout (workbench.planning.cooperative.appendix1_bases)
 drive:
   kind: pneumatic
+  substeps: 2              # two 1 ms flow steps of the chambers per plant step
+  control_period: 0.001    # [s] the stroke controller at 1 kHz whatever the plant's step
   stroke_gains:
     k_i: 100.0   # integral action on the stroke error (workbench/systems/stroke_controller.py)

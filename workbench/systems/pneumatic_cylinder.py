@@ -422,16 +422,19 @@ class PneumaticCylinder(LeafSystem):
     # The update and outputs on plain lists (x the state as a list), shared with
     # `workbench.systems.pneumatic_drive.PneumaticDrive` so both run the same arithmetic.
 
-    def chamber_update(self, x: list, strokes: list, commands: list, supply: list) -> list:
+    def chamber_update(self, x: list, strokes: list, commands: list, supply: list,
+                       pressures: list | None = None) -> list:
         """The state after one period (list of size 5N) from state `x`, the sampled strokes
-        [m], valve commands (clipped to [−1, 1]) and absolute supply pressures [Pa]."""
+        [m], valve commands (clipped to [−1, 1]) and absolute supply pressures [Pa];
+        `pressures`, if given, is `pressure_list(x, strokes)` already worked out."""
         n = self._n
         x_next = list(x)
         mass_per_pv = 1.0 / (self._poly * self._rt)
         for i in range(n):
             length, a1, a2, _, v01, v02 = self._geometry[i][:6]
             s = min(max(strokes[i], 0.0), length)
-            p1, p2 = self._chamber_pressures(i, x, s)
+            p1, p2 = (self._chamber_pressures(i, x, s) if pressures is None
+                      else (pressures[i], pressures[n + i]))
             u = min(max(commands[i], -1.0), 1.0)
             area = self._area_e[i] * abs(u)
             source1, source2 = (supply[i], self._p_atm) if u > 0.0 else (self._p_atm, supply[i])
@@ -446,12 +449,16 @@ class PneumaticCylinder(LeafSystem):
             x_next[4 * n + i] += exhausted
         return x_next
 
-    def piston_forces(self, x: list, strokes: list, velocities: list) -> list:
-        """F [N] per cylinder (the ``force`` output) at state `x`, strokes and velocities."""
-        force = [0.0] * self._n
+    def piston_forces(self, x: list, strokes: list, velocities: list,
+                      pressures: list | None = None) -> list:
+        """F [N] per cylinder (the ``force`` output) at state `x`, strokes and velocities
+        (`pressures` as in `chamber_update`)."""
+        n = self._n
+        force = [0.0] * n
         for i, (s, v) in enumerate(zip(strokes, velocities)):
             length, a1, a2, a_rod, _, _, f_c, b, v_s, k_stop, c_stop = self._geometry[i]
-            p1, p2 = self._chamber_pressures(i, x, s)
+            p1, p2 = (self._chamber_pressures(i, x, s) if pressures is None
+                      else (pressures[i], pressures[n + i]))
             f = p1 * a1 - p2 * a2 - self._p_atm * a_rod - f_c * math.tanh(v / v_s) - b * v
             if s < 0.0:
                 f += max(0.0, -k_stop * s - c_stop * v)  # pushes out, never pulls
@@ -465,13 +472,17 @@ class PneumaticCylinder(LeafSystem):
         pressures = [self._chamber_pressures(i, x, s) for i, s in enumerate(strokes)]
         return [p[0] for p in pressures] + [p[1] for p in pressures]
 
-    def supply_flows(self, x: list, strokes: list, commands: list, supply: list) -> list:
-        """Mass flow from the supply [kg/s] per cylinder (the ``supply_mass_flow`` output)."""
-        flow = [0.0] * self._n
+    def supply_flows(self, x: list, strokes: list, commands: list, supply: list,
+                     pressures: list | None = None) -> list:
+        """Mass flow from the supply [kg/s] per cylinder (the ``supply_mass_flow`` output;
+        `pressures` as in `chamber_update`)."""
+        n = self._n
+        flow = [0.0] * n
         for i, (s, u) in enumerate(zip(strokes, commands)):
             u = min(max(u, -1.0), 1.0)
             if u != 0.0:
-                p1, p2 = self._chamber_pressures(i, x, s)
+                p1, p2 = (self._chamber_pressures(i, x, s) if pressures is None
+                          else (pressures[i], pressures[n + i]))
                 p = p1 if u > 0.0 else p2
                 flow[i] = self._flow(p, supply[i], self._area_e[i] * abs(u))[0]
         return flow

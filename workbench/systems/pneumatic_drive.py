@@ -5,17 +5,20 @@ and cylinders of N joints, one discrete update per step.
     desired_state [q*, q̇*] ─────────────────────────────┘                       │
     actuation ◄── τ = F·dq/dθ (+ a constant offset) ◄──── F ◄──────────────────┘
 
-It is exactly the Diagram of `CylinderLinkage`, `StrokeController` and `PneumaticCylinder`
-(plus the plant-state selector and the actuation adder around them) that chapter 2's
-Diagram used to compose: the arithmetic is theirs (`CylinderLinkage.strokes_and_arms`,
-`StrokeController.law`, `PneumaticCylinder.chamber_update` / `piston_forces` /
-`pressure_list` / `supply_flows`), the state is the cylinders' followed by the integrators',
-and the one update applies both systems' updates from the same sampled inputs, as the
-Simulator does for the composition (tests/test_pneumatic_drive.py holds the two plant
-trajectories equal). Why merge: each Python system costs the Simulator a context, a cache
-entry per port and a Python call per evaluation — on the two-robot carry the composition's
-six systems cost ~95 µs more per 1 ms step than this one (bare Diagram: 513 against 419 µs,
-measured back to back on the 2-core CI machine).
+With one flow step per update and the controller at the update's rate it is exactly the
+Diagram of `CylinderLinkage`, `StrokeController` and `PneumaticCylinder` (plus the
+plant-state selector and the actuation adder around them): the arithmetic is theirs
+(`CylinderLinkage.strokes_and_arms`, `StrokeController.law`, `PneumaticCylinder.
+chamber_update` / `piston_forces` / `pressure_list` / `supply_flows`), and the one update
+applies both systems' updates from the same sampled inputs, as the Simulator does for the
+composition (tests/test_pneumatic_drive.py holds the two plant trajectories equal). Beyond
+that it lets the controller keep its own rate under a longer plant step (class docstring,
+Timing). Why merge: each Python system costs the Simulator a context, a cache entry per
+port and a Python call per evaluation — on the two-robot carry the composition's six
+systems cost ~95 µs more per 1 ms step than this one (bare Diagram: 513 against 419 µs,
+measured back to back on the 2-core CI machine). The sample (strokes, arms, pressures) and
+the law are cache entries, worked out once per step for the plant's actuation, this
+system's update and the loggers.
 
 The supply pressure and the controller gains are fixed at construction (the separate
 systems hold them as numeric parameters, for sweeps on one Diagram).
@@ -23,10 +26,18 @@ systems hold them as numeric parameters, for sweeps on one Diagram).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
+from pydrake.common.value import Value
+from pydrake.systems.framework import (
+    BasicVector,
+    Context,
+    DiscreteValues,
+    LeafSystem,
+    ValueProducer,
+)
 
 from workbench.errors import bad_value
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
@@ -71,21 +82,37 @@ class PneumaticDrive(LeafSystem):
     - ``chamber_pressures`` [p1; p2] [Pa absolute], size 2N, as `PneumaticCylinder`'s.
     - ``supply_mass_flow`` [kg/s], size N, as `PneumaticCylinder`'s.
     - ``cumulative_air_mass`` [kg], size 2N: [drawn from the supply; vented], since t = 0.
-    - ``valve_command`` u ∈ [−1, 1], size N, as `StrokeController`'s.
+    - ``valve_command`` u ∈ [−1, 1], size N: the command the valves hold from now on — the
+      law on the present sample at a control instant, else the held one.
 
     Joint and cylinder i are mounts[i]'s; strokes, commands and pressures are in that order.
 
-    State: one discrete group of size 6N, [the 5N of `PneumaticCylinder`; the N stroke-error
-    integrals z of `StrokeController`], updated every `time_step`. The default is both
-    chambers at atmospheric pressure at mid-stroke and z = 0; pre-charge with
-    `SetChamberPressures`.
+    State: one discrete group of size 7N, [the 5N of `PneumaticCylinder`; the N stroke-error
+    integrals z of `StrokeController`; the N held valve commands], updated every `time_step`.
+    The default is both chambers at atmospheric pressure at mid-stroke, z = 0 and the valves
+    closed; pre-charge with `SetChamberPressures`.
+
+    Timing. The controller is a sampled-data one: it runs every `control_period` T_c (its
+    integral steps by T_c) and its command is held in between (zero-order hold), whatever
+    the plant's step. Each update covers one `time_step` h in `substeps` flow steps of
+    h/substeps; at a flow step's start τ the strokes and the reference are extrapolated from
+    the sample at the update, q + q̇·τ, and the law runs there if τ is a control instant.
+    With T_c = h and one substep this is exactly the composed Diagram's timing (the law on
+    the sample, one flow step). Why T_c apart from h: the control rate is a property of the
+    controller (1 kHz is the default), the step a numerical one; tying them made the
+    controller faster or slower whenever the plant's step changed (benchmarks/
+    bench_mango_time_step.py measures both). The sample must be the plant's state at the
+    update's instant, the one the plant's own step starts from: a plant with Drake's sampled
+    output ports hands its post-step state to this update (`mango_plant_config` turns them
+    off; why, there).
 
     Args:
         params: one `PneumaticDriveParams` for all cylinders, or a sequence of N.
         gains: one `StrokeControllerGains` for all, or a sequence of N.
         mounts: (N, 3) linkage rows (k, p, D) [m] (`workbench.systems.linkage.mango_mounts`).
-        time_step: the update period [s] (the plant's step).
-        substeps: the cylinders' linearly-implicit Euler steps per period.
+        time_step: the update period h [s] (the plant's step).
+        substeps: the flow steps per period (each one linearly-implicit Euler step).
+        control_period: T_c [s], a whole multiple of h/substeps (default h).
         state_size, position_indices, velocity_indices: the layout of ``joint_state``.
         actuation_size, actuation_indices, actuation_offset: the layout of ``actuation``.
 
@@ -102,6 +129,7 @@ class PneumaticDrive(LeafSystem):
         *,
         time_step: float = 1e-3,
         substeps: int = 1,
+        control_period: float | None = None,
         state_size: int | None = None,
         position_indices: Sequence[int] | None = None,
         velocity_indices: Sequence[int] | None = None,
@@ -114,10 +142,24 @@ class PneumaticDrive(LeafSystem):
         self._linkage = CylinderLinkage(mounts)
         n = self._linkage.num_joints
         self._n = n
-        self._cylinders = PneumaticCylinder(params, n, time_step=time_step, substeps=substeps)
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise bad_value("substeps", substeps, "an integer ≥ 1")
+        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step)
+                and time_step > 0):
+            raise bad_value("time_step", time_step, "finite and > 0 s")
+        h_flow = float(time_step) / substeps
+        control_period = float(time_step) if control_period is None else control_period
+        ratio = control_period / h_flow if isinstance(control_period, (int, float)) else math.nan
+        if not (math.isfinite(ratio) and ratio >= 1.0 - 1e-9
+                and abs(ratio - round(ratio)) < 1e-6):
+            raise bad_value("control_period", control_period,
+                            f"a whole multiple of time_step/substeps = {h_flow:g} s")
+        self._h_flow, self._substeps = h_flow, substeps
+        self._control_period = float(control_period)
+        self._cylinders = PneumaticCylinder(params, n, time_step=h_flow)
         if self._cylinders.num_cylinders != n:
             raise bad_value("params", self._cylinders.num_cylinders, f"one or {n} (one per mount)")
-        self._controller = StrokeController(gains, params, n, time_step=time_step)
+        self._controller = StrokeController(gains, params, n, time_step=self._control_period)
         self._gains = self._controller._gains(self._controller.CreateDefaultContext())
         cylinder_context = self._cylinders.CreateDefaultContext()
         self._supply = self._cylinders._supply_list(cylinder_context)
@@ -136,23 +178,38 @@ class PneumaticDrive(LeafSystem):
             raise bad_value("actuation_offset", offset.tolist(), f"{actuation_size} finite numbers")
         self._offset = offset.tolist()
 
-        self._state_index = self.DeclareDiscreteState(np.concatenate([x0, np.zeros(n)]))
+        self._state_index = self.DeclareDiscreteState(np.concatenate([x0, np.zeros(2 * n)]))
         self._joint_state = self.DeclareVectorInputPort(name="joint_state", size=state_size)
         self._desired_state = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
         state = self.xd_ticket()
         joint, desired = self._joint_state.ticket(), self._desired_state.ticket()
+        # Two cache entries hold what the update and every output share, so each is worked out
+        # once per step: the plant's update asks for the actuation, then this system's update
+        # runs on the same sample (and the loggers read the same law).
+        self._sample_entry = self.DeclareCacheEntry(
+            description="sample", value_producer=ValueProducer(
+                allocate=Value[object]().Clone, calc=self._CalcSample),
+            prerequisites_of_calc={joint, state})
+        self._law_entry = self.DeclareCacheEntry(
+            description="law", value_producer=ValueProducer(
+                allocate=Value[object]().Clone, calc=self._CalcLaw),
+            prerequisites_of_calc={joint, desired, state})
+        sample, law = self._sample_entry.ticket(), self._law_entry.ticket()
+        self._step_entry = self.DeclareCacheEntry(
+            description="step", value_producer=ValueProducer(
+                allocate=Value[object]().Clone, calc=self._CalcStep),
+            prerequisites_of_calc={sample, law, desired, self.time_ticket()})
         self.DeclareVectorOutputPort(name="actuation", size=actuation_size,
-                                     calc=self._CalcActuation,
-                                     prerequisites_of_calc={joint, state})
+                                     calc=self._CalcActuation, prerequisites_of_calc={sample})
         self.DeclareVectorOutputPort(name="chamber_pressures", size=2 * n,
-                                     calc=self._CalcPressures,
-                                     prerequisites_of_calc={joint, state})
+                                     calc=self._CalcPressures, prerequisites_of_calc={sample})
+        now = {sample, law, self.time_ticket()}  # the command at a control instant or held
         self.DeclareVectorOutputPort(name="supply_mass_flow", size=n, calc=self._CalcSupplyFlow,
-                                     prerequisites_of_calc={joint, desired, state})
+                                     prerequisites_of_calc=now)
         self.DeclareVectorOutputPort(name="cumulative_air_mass", size=2 * n,
                                      calc=self._CalcAirMass, prerequisites_of_calc={state})
         self.DeclareVectorOutputPort(name="valve_command", size=n, calc=self._CalcValveCommand,
-                                     prerequisites_of_calc={joint, desired, state})
+                                     prerequisites_of_calc=now)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=float(time_step), offset_sec=0.0, update=self._Update
         )
@@ -160,6 +217,10 @@ class PneumaticDrive(LeafSystem):
     @property
     def num_joints(self) -> int:
         return self._n
+
+    @property
+    def control_period(self) -> float:
+        return self._control_period
 
     @property
     def cylinders(self) -> PneumaticCylinder:
@@ -178,50 +239,80 @@ class PneumaticDrive(LeafSystem):
 
     # ------------------------------------------------------------------ evaluation
 
-    def _sample(self, context: Context):
-        """(cylinder state, z, q, q̇, dq/dθ) as lists."""
+    def _CalcSample(self, context: Context, value) -> None:
+        """(cylinder state, z, held u, q, q̇, dq/dθ, [p1; p2]) as lists."""
         x = context.get_discrete_state(self._state_index).get_value().tolist()
         joint = self._joint_state.Eval(context).tolist()
         strokes, arms = self._linkage.strokes_and_arms([joint[i] for i in self._q_index])
         rates = [a * joint[i] for a, i in zip(arms, self._v_index)]
-        m = self._num_cylinder_states
-        return x[:m], x[m:], strokes, rates, arms
+        m, n = self._num_cylinder_states, self._n
+        x_cyl = x[:m]
+        value.set_value((x_cyl, x[m: m + n], x[m + n:], strokes, rates, arms,
+                         self._cylinders.pressure_list(x_cyl, strokes)))
 
-    def _law(self, context: Context, x, z, strokes, rates):
-        pressures = self._cylinders.pressure_list(x, strokes)
-        return self._controller.law(self._desired_state.Eval(context).tolist(), strokes + rates,
-                                    pressures, self._gains, z)
+    def _CalcLaw(self, context: Context, value) -> None:
+        """(u, z_next) of the stroke controller on the sample."""
+        _, z, _, strokes, rates, _, pressures = self._sample_entry.Eval(context)
+        value.set_value(self._controller.law(self._desired_state.Eval(context).tolist(),
+                                             strokes + rates, pressures, self._gains, z))
+
+    def _is_control_instant(self, t: float) -> bool:
+        k = round(t / self._control_period)
+        return abs(t - k * self._control_period) < 1e-6 * self._h_flow
+
+    def _command_now(self, context: Context) -> list:
+        if self._is_control_instant(context.get_time()):
+            return self._law_entry.Eval(context)[0]
+        return self._sample_entry.Eval(context)[2]
+
+    def _CalcStep(self, context: Context, value) -> None:
+        """The state after this update, [cylinders; z; held u] as one list."""
+        x, z, command, sampled, rates, _, pressures = self._sample_entry.Eval(context)
+        t, h, n = context.get_time(), self._h_flow, self._n
+        strokes, desired = sampled, None
+        for j in range(self._substeps):
+            tau = j * h
+            if j > 0:  # the strokes and the reference carried on at their sampled rates
+                strokes = [s + v * tau for s, v in zip(sampled, rates)]
+                pressures = self._cylinders.pressure_list(x, strokes)
+            if self._is_control_instant(t + tau):
+                if j == 0:
+                    command, z = self._law_entry.Eval(context)
+                else:
+                    if desired is None:
+                        desired = self._desired_state.Eval(context).tolist()
+                    reference = [q + desired[n + i] * tau for i, q in enumerate(desired[:n])]
+                    command, z = self._controller.law(reference + desired[n:], strokes + rates,
+                                                      pressures, self._gains, z)
+            x = self._cylinders.chamber_update(x, strokes, command, self._supply, pressures)
+        value.set_value(x + z + command)
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        x, z, strokes, rates, _ = self._sample(context)
-        command, z_next = self._law(context, x, z, strokes, rates)
-        x_next = self._cylinders.chamber_update(x, strokes, command, self._supply)
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector(x_next + z_next)
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
+            self._step_entry.Eval(context))
 
     def _CalcActuation(self, context: Context, output: BasicVector) -> None:
-        x, _, strokes, rates, arms = self._sample(context)
-        force = self._cylinders.piston_forces(x, strokes, rates)
+        x, _, _, strokes, rates, arms, pressures = self._sample_entry.Eval(context)
+        force = self._cylinders.piston_forces(x, strokes, rates, pressures)
         out = list(self._offset)
         for i, arm, f in zip(self._u_index, arms, force):
             out[i] += arm * f
         output.SetFromVector(out)
 
     def _CalcPressures(self, context: Context, output: BasicVector) -> None:
-        x, _, strokes, _, _ = self._sample(context)
-        output.SetFromVector(self._cylinders.pressure_list(x, strokes))
+        output.SetFromVector(self._sample_entry.Eval(context)[6])
 
     def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
-        x, z, strokes, rates, _ = self._sample(context)
-        command, _ = self._law(context, x, z, strokes, rates)
-        output.SetFromVector(self._cylinders.supply_flows(x, strokes, command, self._supply))
+        x, _, _, strokes, _, _, pressures = self._sample_entry.Eval(context)
+        output.SetFromVector(self._cylinders.supply_flows(
+            x, strokes, self._command_now(context), self._supply, pressures))
 
     def _CalcAirMass(self, context: Context, output: BasicVector) -> None:
         x = context.get_discrete_state(self._state_index).get_value()
         output.SetFromVector(x[3 * self._n: self._num_cylinder_states])
 
     def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
-        x, z, strokes, rates, _ = self._sample(context)
-        output.SetFromVector(self._law(context, x, z, strokes, rates)[0])
+        output.SetFromVector(self._command_now(context))
 
 
 __all__ = ["PneumaticDrive"]
