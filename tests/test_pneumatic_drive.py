@@ -6,16 +6,23 @@ The reference is independent in its wiring: there the Simulator routes the signa
 six systems and applies two separate updates; here one system does both by hand. Any
 difference in the order of evaluation (e.g. a controller fed pressures after the update) or
 in the layout of states and ports would show as plant trajectories that drift apart.
+
+The other tests pin the timing the merged system adds: the controller's own period apart
+from the plant's step, the step as numerics only, and the Drake behaviour it relies on.
 """
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from pydrake.multibody.plant import AddMultibodyPlant
+from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from diagrams import scenarios
 from diagrams.mango_carry import MakeMangoCarryDiagram, ReadMangoRun
 from workbench.errors import WorkbenchInputError
+from workbench.mango_model import mango_plant_config
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
 from workbench.systems.linkage import mango_mounts
 from workbench.systems.pneumatic_drive import PneumaticDrive
@@ -51,6 +58,40 @@ def test_merged_drive_reproduces_the_composed_diagram():
         assert np.all(np.isfinite(a))
         assert_allclose(a, b, rtol=1e-12, atol=1e-15, err_msg=name)
     assert np.abs(run_merged.valve_command).max() > 1e-3  # the valves open (measured 5e-3)
+
+
+def test_a_discrete_update_reads_the_state_the_plants_step_starts_from():
+    """The Drake behaviour the drive is written for (mango_plant_config: unsampled output
+    ports): a system updated at the plant's instants reads, at t, the state at t — the one
+    the plant's own step from t starts from, and the one the drive's direct-feedthrough
+    actuation is worked out on. (With Drake's default sampled ports it would read the state
+    at t + h.) If a Drake release changes this, this fails first."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(mango_plant_config(0.1), builder)
+    plant.AddRigidBody("ball", SpatialInertia(1.0, np.zeros(3), UnitInertia.SolidSphere(0.1)))
+    plant.Finalize()
+    seen = []
+
+    class Probe(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.x = self.DeclareVectorInputPort("x", plant.num_multibody_states())
+            self.DeclareDiscreteState(1)
+            self.DeclarePeriodicDiscreteUpdateEvent(0.1, 0.0, update=self.read)
+
+        def read(self, context, state):
+            seen.append(self.x.Eval(context)[6])  # the ball's z
+
+    probe = builder.AddSystem(Probe())
+    builder.Connect(plant.get_state_output_port(), probe.get_input_port())
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    before = []
+    for k in (1, 2, 3):
+        before.append(plant.GetPositions(plant.GetMyContextFromRoot(simulator.get_context()))[6])
+        simulator.AdvanceTo(0.1 * k)
+    assert seen == pytest.approx(before)  # the update at t read z(t)
+    assert before[1] < -0.09  # it fell (g·h² = 0.098 m in SAP's first step)
 
 
 def test_default_layout_and_bad_indices():

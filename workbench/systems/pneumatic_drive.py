@@ -195,10 +195,6 @@ class PneumaticDrive(LeafSystem):
                 allocate=Value[object]().Clone, calc=self._CalcLaw),
             prerequisites_of_calc={joint, desired, state})
         sample, law = self._sample_entry.ticket(), self._law_entry.ticket()
-        self._step_entry = self.DeclareCacheEntry(
-            description="step", value_producer=ValueProducer(
-                allocate=Value[object]().Clone, calc=self._CalcStep),
-            prerequisites_of_calc={sample, law, desired, self.time_ticket()})
         self.DeclareVectorOutputPort(name="actuation", size=actuation_size,
                                      calc=self._CalcActuation, prerequisites_of_calc={sample})
         self.DeclareVectorOutputPort(name="chamber_pressures", size=2 * n,
@@ -265,8 +261,7 @@ class PneumaticDrive(LeafSystem):
             return self._law_entry.Eval(context)[0]
         return self._sample_entry.Eval(context)[2]
 
-    def _CalcStep(self, context: Context, value) -> None:
-        """The state after this update, [cylinders; z; held u] as one list."""
+    def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
         x, z, command, sampled, rates, _, pressures = self._sample_entry.Eval(context)
         t, h, n = context.get_time(), self._h_flow, self._n
         strokes, desired = sampled, None
@@ -285,11 +280,7 @@ class PneumaticDrive(LeafSystem):
                     command, z = self._controller.law(reference + desired[n:], strokes + rates,
                                                       pressures, self._gains, z)
             x = self._cylinders.chamber_update(x, strokes, command, self._supply, pressures)
-        value.set_value(x + z + command)
-
-    def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
-            self._step_entry.Eval(context))
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(x + z + command)
 
     def _CalcActuation(self, context: Context, output: BasicVector) -> None:
         x, _, _, strokes, rates, arms, pressures = self._sample_entry.Eval(context)
