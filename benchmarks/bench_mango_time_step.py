@@ -11,9 +11,10 @@ For each (step h, flow substeps) this runs the full Diagram and compares, agains
 at h = 0.25 ms (same controller), the study's measures (workbench/mango_metrics.py): the box's
 position and yaw tracking errors, every grasp's signed peak reaction along Ox and Oy of {S}
 over the run and at the start, and the largest deviation of the grasp-force series from the
-reference's, relative to the reference's largest force. One row also ties the controller to a
-2 ms step (T_c = h = 2 ms), the coupling the workbench had before `control_period`: it shows
-how much of the step's effect was the controller's rate.
+reference's, relative to the reference's largest force. One row also runs the controller at
+500 Hz (T_c = h = 2 ms): what a slower controller changes beside the step. The real-time
+factors here are in-process, best of `--repeats` SimulateMangoCarry runs, beside each other
+for comparison; the speed target is judged by bench_mango.py (fresh process per case).
 
     python -m benchmarks.bench_mango_time_step [--repeats 2] [--quick]
 

@@ -270,6 +270,10 @@ def robot_name(i: int) -> str:
 
 def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray) -> None:
     plant, scene, n = station.plant, station.scene, station.carry.num_robots
+    if plant.has_sampled_output_ports():
+        # The drive's update and its actuation must read the same state (mango_plant_config).
+        raise bad_value("plant.use_sampled_output_ports", True,
+                        "False under the merged pneumatic drive")
     drive = scenario.drive
     nq = plant.num_positions()
     q_index, v_index, u_index = [], [], []
@@ -298,12 +302,15 @@ def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray)
 def _AddComposedPneumaticDrive(builder, scenario, station: MangoStation, feedforward) -> None:
     plant, scene, n = station.plant, station.scene, station.carry.num_robots
     drive = scenario.drive
-    if drive.substeps != 1 or abs(drive.control_period - scenario.time_step) > 1e-12:
-        # The separate systems sample the controller at every plant step and hold the strokes
-        # over the substeps: PneumaticDrive's timing only for one substep and T_c = h.
+    # The separate systems sample the controller at every plant step and hold the strokes
+    # over the substeps: PneumaticDrive's timing only for one substep and T_c = h.
+    if drive.substeps != 1:
+        raise bad_value("drive.substeps", drive.substeps,
+                        "1 for the composed drive (the merged PneumaticDrive takes any)")
+    if abs(drive.control_period - scenario.time_step) > 1e-12:
         raise bad_value("drive.control_period", drive.control_period,
-                        f"= time_step = {scenario.time_step} with drive.substeps = 1 for the "
-                        "composed drive (the merged PneumaticDrive takes any)")
+                        f"= time_step = {scenario.time_step} for the composed drive (the "
+                        "merged PneumaticDrive takes any whole multiple of its flow step)")
     # [θ1, θ2 of every robot; their rates] out of the plant's full state [q; v].
     nq = plant.num_positions()
     S = np.zeros((4 * n, nq + plant.num_velocities()))
@@ -315,8 +322,7 @@ def _AddComposedPneumaticDrive(builder, scenario, station: MangoStation, feedfor
     linkage = builder.AddNamedSystem("linkage", CylinderLinkage(mango_mounts(n)))
     cylinders = builder.AddNamedSystem(
         "cylinders",
-        PneumaticCylinder(drive.pneumatic, 2 * n, time_step=scenario.time_step,
-                          substeps=drive.substeps),
+        PneumaticCylinder(drive.pneumatic, 2 * n, time_step=scenario.time_step),
     )
     controller = builder.AddNamedSystem(
         "stroke_controller",

@@ -166,3 +166,67 @@ def test_control_period_is_the_controllers_own():
 def test_bad_control_period(overrides, match):
     with pytest.raises(WorkbenchInputError, match=match):
         scenarios()["mango-carry"].load(overrides)
+
+
+def _standalone(control_period=None, substeps=1):
+    """A 2-joint drive (h = 2 ms) with fixed inputs, pre-charged: (drive, context)."""
+    params, gains = PneumaticDriveParams(), StrokeControllerGains(k_i=50.0)
+    drive = PneumaticDrive(params, gains, mango_mounts(1), time_step=0.002, substeps=substeps,
+                           control_period=control_period)
+    context = drive.CreateDefaultContext()
+    theta, rates = [1.2, 1.9], [0.4, -0.6]
+    strokes, _ = drive._linkage.strokes_and_arms(theta)
+    drive.SetChamberPressures(context, 4.0e5, 3.6e5, strokes)
+    drive.GetInputPort("joint_state").FixValue(context, theta + rates)
+    drive.GetInputPort("desired_state").FixValue(
+        context, [strokes[0] + 0.0015, strokes[1] - 0.001, 0.01, -0.02])  # within the zone
+    return drive, context
+
+
+def test_held_command_and_integral_step_by_the_control_period():
+    """T_c = 2h: the update at t = 0 runs the law (z steps by T_c·e, the command is stored);
+    the one at t = h holds both; the one at t = 2h runs it again."""
+    drive, context = _standalone(control_period=0.004)
+    n = drive.num_joints
+    z_u = lambda c: c.get_discrete_state(0).get_value()[5 * n:].copy()  # noqa: E731
+    desired = drive.GetInputPort("desired_state").Eval(context)
+    _, _, _, strokes, *_ = drive._sample_entry.Eval(context)
+    errors = desired[:n] - np.asarray(strokes)
+    states = []
+    for k in range(3):
+        context.SetTime(0.002 * k)
+        context.SetDiscreteState(drive.EvalUniquePeriodicDiscreteUpdate(context))
+        states.append(z_u(context))
+    z = [s[:n] for s in states]
+    u = [s[n:] for s in states]
+    np.testing.assert_allclose(z[0], 0.004 * errors, rtol=1e-12)  # z += T_c·e, not h·e
+    np.testing.assert_array_equal(z[1], z[0])  # no control instant at t = h: held
+    np.testing.assert_array_equal(u[1], u[0])
+    assert np.abs(u[0]).max() > 1e-3
+    assert np.abs(z[2] - z[1]).max() > 0  # t = 2h = T_c: the law again
+    np.testing.assert_allclose(z[2] - z[1], 0.004 * errors, rtol=1e-12)  # same e (inputs fixed)
+    # Between two updates the port shows the held command, not a fresh law.
+    context.SetTime(0.001)
+    np.testing.assert_array_equal(drive.GetOutputPort("valve_command").Eval(context), u[2])
+
+
+def test_a_substep_runs_the_law_on_the_carried_on_sample():
+    """h = 2 ms in two 1 ms flow steps under T_c = 1 ms: the second law sees the strokes and
+    the reference carried on by q̇·h/2 and the pressures after the first flow step."""
+    drive, context = _standalone(control_period=0.001, substeps=2)
+    n = drive.num_joints
+    x, z, _, strokes, rates, _, pressures = drive._sample_entry.Eval(context)
+    desired = drive.GetInputPort("desired_state").Eval(context).tolist()
+    u0, z0 = drive._law_entry.Eval(context)
+    cylinders, h = drive.cylinders, 0.001
+    x1 = cylinders.chamber_update(x, strokes, u0, drive._supply, pressures)
+    s1 = [s + v * h for s, v in zip(strokes, rates)]
+    reference = [q + desired[n + i] * h for i, q in enumerate(desired[:n])] + desired[n:]
+    u1, z1 = drive._controller.law(reference, s1 + rates, cylinders.pressure_list(x1, s1),
+                                   drive._gains, z0)
+    x2 = cylinders.chamber_update(x1, s1, u1, drive._supply)
+    context.SetDiscreteState(drive.EvalUniquePeriodicDiscreteUpdate(context))
+    after = context.get_discrete_state(0).get_value()
+    np.testing.assert_allclose(after, x2 + z1 + u1, rtol=1e-14, atol=1e-18)
+    assert np.abs(np.subtract(u1, u0)).max() > 1e-6  # the second law did change the command
+    np.testing.assert_allclose(after[2 * n: 3 * n], s1)  # the stroke the flow ended at

@@ -1,7 +1,7 @@
 # Chapter 2's claim that (28)-(30) extend to any number of robots: three ManGo robots carry
 # the box along Appendix 1's path; the third grips its front face (+y_G, along the path).
 description: "2.2.2: three ManGo robots carry the box along Appendix 1's path, pneumatic drive"
-time_step: 0.002          # [s] plant step; within 2.3 % of a 0.5 ms step's grasp forces (benchmarks/bench_mango_time_step.py)
+time_step: 0.002          # [s] plant step; grasp forces within ~2 % of a 0.25 ms step's (benchmarks/bench_mango_time_step.py)
 log_period: 0.01
 settle_time: 0.5
 path:

@@ -1,7 +1,7 @@
 # Chapter 2 (2.2.2-2.3, Appendix 1): two ManGo robots carry the 0.6 kg box corner to corner
 # of the 0.5 x 0.5 m square in 5 s with a set orientation, the box lying on the table.
 description: "2.3: two ManGo robots carry the 0.6 kg box corner to corner (Appendix 1), pneumatic drive"
-time_step: 0.002          # [s] plant step; within 2.3 % of a 0.5 ms step's grasp forces (benchmarks/bench_mango_time_step.py)
+time_step: 0.002          # [s] plant step; grasp forces within ~2 % of a 0.25 ms step's (benchmarks/bench_mango_time_step.py)
 log_period: 0.01
 settle_time: 0.5
 path:

@@ -117,8 +117,9 @@ class PneumaticDrive(LeafSystem):
         actuation_size, actuation_indices, actuation_offset: the layout of ``actuation``.
 
     Raises:
-        WorkbenchInputError: anything the three component systems reject, or indices that do
-            not fit their vectors.
+        WorkbenchInputError: anything the three component systems reject, a time_step that is
+            not > 0, substeps not an integer ≥ 1, a control_period that is not a positive whole
+            multiple of time_step/substeps, or indices that do not fit their vectors.
     """
 
     def __init__(
@@ -153,9 +154,12 @@ class PneumaticDrive(LeafSystem):
         if not (math.isfinite(ratio) and ratio >= 1.0 - 1e-9
                 and abs(ratio - round(ratio)) < 1e-6):
             raise bad_value("control_period", control_period,
-                            f"a whole multiple of time_step/substeps = {h_flow:g} s")
+                            f"a positive whole multiple of time_step/substeps = {h_flow:g} s")
+        # Counted in flow steps (integers), so the control instants never drift off the grid.
         self._h_flow, self._substeps = h_flow, substeps
-        self._control_period = float(control_period)
+        self._time_step = float(time_step)
+        self._flow_steps_per_control = int(round(ratio))
+        self._control_period = self._flow_steps_per_control * h_flow
         self._cylinders = PneumaticCylinder(params, n, time_step=h_flow)
         if self._cylinders.num_cylinders != n:
             raise bad_value("params", self._cylinders.num_cylinders, f"one or {n} (one per mount)")
@@ -193,7 +197,7 @@ class PneumaticDrive(LeafSystem):
         self._law_entry = self.DeclareCacheEntry(
             description="law", value_producer=ValueProducer(
                 allocate=Value[object]().Clone, calc=self._CalcLaw),
-            prerequisites_of_calc={joint, desired, state})
+            prerequisites_of_calc={self._sample_entry.ticket(), desired})
         sample, law = self._sample_entry.ticket(), self._law_entry.ticket()
         self.DeclareVectorOutputPort(name="actuation", size=actuation_size,
                                      calc=self._CalcActuation, prerequisites_of_calc={sample})
@@ -252,25 +256,34 @@ class PneumaticDrive(LeafSystem):
         value.set_value(self._controller.law(self._desired_state.Eval(context).tolist(),
                                              strokes + rates, pressures, self._gains, z))
 
-    def _is_control_instant(self, t: float) -> bool:
-        k = round(t / self._control_period)
-        return abs(t - k * self._control_period) < 1e-6 * self._h_flow
+    def _is_control_instant(self, flow_step: int) -> bool:
+        return flow_step % self._flow_steps_per_control == 0
+
+    def _update_index(self, t: float) -> int | None:
+        """k if t is the k-th update instant k·h, else None."""
+        k = round(t / self._time_step)
+        return k if abs(t - k * self._time_step) < 1e-6 * self._h_flow else None
 
     def _command_now(self, context: Context) -> list:
-        if self._is_control_instant(context.get_time()):
+        # The law's command only where an update will run it; between updates the held one.
+        k = self._update_index(context.get_time())
+        if k is not None and self._is_control_instant(k * self._substeps):
             return self._law_entry.Eval(context)[0]
         return self._sample_entry.Eval(context)[2]
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
         x, z, command, sampled, rates, _, pressures = self._sample_entry.Eval(context)
-        t, h, n = context.get_time(), self._h_flow, self._n
+        h, n = self._h_flow, self._n
+        k = self._update_index(context.get_time())
+        first = (k if k is not None else round(context.get_time() / self._time_step)) * (
+            self._substeps)
         strokes, desired = sampled, None
         for j in range(self._substeps):
             tau = j * h
             if j > 0:  # the strokes and the reference carried on at their sampled rates
                 strokes = [s + v * tau for s, v in zip(sampled, rates)]
                 pressures = self._cylinders.pressure_list(x, strokes)
-            if self._is_control_instant(t + tau):
+            if self._is_control_instant(first + j):
                 if j == 0:
                     command, z = self._law_entry.Eval(context)
                 else:
