@@ -198,6 +198,22 @@ def test_system_flow_matches_the_orifice_function(command):
                     rtol=1e-12)
 
 
+def test_the_written_out_flow_step_is_the_general_one():
+    # `_one_step` (the drive's hot path) against `_step` with one substep, filling and
+    # venting over choked, subsonic and laminar pressure ratios and a closed valve.
+    cylinder = PneumaticCylinder(PARAMS, 1)
+    area = valve_effective_area(PARAMS.valve, AIR)
+    supply, atm = AIR.supply_pressure, AIR.atmospheric_pressure
+    cases = [(p, source, a, v) for p in (1.05e5, 2.0e5, 3.6e5, 5.5e5, 6.99e5, 7.0132e5, 8e5)
+             for source in (supply, atm) for a in (area, 0.3 * area, 0.0)
+             for v in (2e-5, 1.2e-4)]
+    for p, source, a, v in cases:
+        assert cylinder._one_step(p, source, a, v) == pytest.approx(
+            cylinder._step(p, source, a, v), rel=1e-14, abs=0.0)
+    moved = [cylinder._one_step(p, s, a, v) != p for p, s, a, v in cases if a > 0 and p != s]
+    assert all(moved)  # every open case does flow
+
+
 # ---------------------------------------------------------------- the cylinder at rest
 
 

@@ -217,7 +217,7 @@ def test_a_substep_runs_the_law_on_the_carried_on_sample():
     n = drive.num_joints
     x, z, _, strokes, rates, _, pressures = drive._sample_entry.Eval(context)
     desired = drive.GetInputPort("desired_state").Eval(context).tolist()
-    u0, z0 = drive._law_entry.Eval(context)
+    u0, z0 = drive._law(context)
     cylinders, h = drive.cylinders, 0.001
     x1 = cylinders.chamber_update(x, strokes, u0, drive._supply, pressures)
     s1 = [s + v * h for s, v in zip(strokes, rates)]

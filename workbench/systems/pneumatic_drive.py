@@ -16,9 +16,9 @@ that it lets the controller keep its own rate under a longer plant step (class d
 Timing). Why merge: each Python system costs the Simulator a context, a cache entry per
 port and a Python call per evaluation — on the two-robot carry the composition's six
 systems cost ~95 µs more per 1 ms step than this one (bare Diagram: 513 against 419 µs,
-measured back to back on the 2-core CI machine). The sample (strokes, arms, pressures) and
-the law are cache entries, worked out once per step for the plant's actuation, this
-system's update and the loggers.
+measured back to back on the 2-core CI machine). The sample (strokes, arms, pressures) is a
+cache entry, worked out once per step for the plant's actuation, this system's update and
+the loggers.
 
 The supply pressure and the controller gains are fixed at construction (the separate
 systems hold them as numeric parameters, for sweeps on one Diagram).
@@ -187,23 +187,20 @@ class PneumaticDrive(LeafSystem):
         self._desired_state = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
         state = self.xd_ticket()
         joint, desired = self._joint_state.ticket(), self._desired_state.ticket()
-        # Two cache entries hold what the update and every output share, so each is worked out
-        # once per step: the plant's update asks for the actuation, then this system's update
-        # runs on the same sample (and the loggers read the same law).
+        # One cache entry holds what the update and every output share, worked out once per
+        # step: the plant's update asks for the actuation, then this system's update runs on
+        # the same sample. (The law runs in the update; a cache entry for it cost more than
+        # the loggers' own evaluations at their 10 ms.)
         self._sample_entry = self.DeclareCacheEntry(
             description="sample", value_producer=ValueProducer(
                 allocate=Value[object]().Clone, calc=self._CalcSample),
             prerequisites_of_calc={joint, state})
-        self._law_entry = self.DeclareCacheEntry(
-            description="law", value_producer=ValueProducer(
-                allocate=Value[object]().Clone, calc=self._CalcLaw),
-            prerequisites_of_calc={self._sample_entry.ticket(), desired})
-        sample, law = self._sample_entry.ticket(), self._law_entry.ticket()
+        sample = self._sample_entry.ticket()
         self.DeclareVectorOutputPort(name="actuation", size=actuation_size,
                                      calc=self._CalcActuation, prerequisites_of_calc={sample})
         self.DeclareVectorOutputPort(name="chamber_pressures", size=2 * n,
                                      calc=self._CalcPressures, prerequisites_of_calc={sample})
-        now = {sample, law, self.time_ticket()}  # the command at a control instant or held
+        now = {sample, desired, self.time_ticket()}  # the command at a control instant or held
         self.DeclareVectorOutputPort(name="supply_mass_flow", size=n, calc=self._CalcSupplyFlow,
                                      prerequisites_of_calc=now)
         self.DeclareVectorOutputPort(name="cumulative_air_mass", size=2 * n,
@@ -250,11 +247,11 @@ class PneumaticDrive(LeafSystem):
         value.set_value((x_cyl, x[m: m + n], x[m + n:], strokes, rates, arms,
                          self._cylinders.pressure_list(x_cyl, strokes)))
 
-    def _CalcLaw(self, context: Context, value) -> None:
+    def _law(self, context: Context) -> tuple[list, list]:
         """(u, z_next) of the stroke controller on the sample."""
         _, z, _, strokes, rates, _, pressures = self._sample_entry.Eval(context)
-        value.set_value(self._controller.law(self._desired_state.Eval(context).tolist(),
-                                             strokes + rates, pressures, self._gains, z))
+        return self._controller.law(self._desired_state.Eval(context).tolist(),
+                                    strokes + rates, pressures, self._gains, z)
 
     def _is_control_instant(self, flow_step: int) -> bool:
         return flow_step % self._flow_steps_per_control == 0
@@ -268,7 +265,7 @@ class PneumaticDrive(LeafSystem):
         # The law's command only where an update will run it; between updates the held one.
         k = self._update_index(context.get_time())
         if k is not None and self._is_control_instant(k * self._substeps):
-            return self._law_entry.Eval(context)[0]
+            return self._law(context)[0]
         return self._sample_entry.Eval(context)[2]
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
@@ -285,7 +282,7 @@ class PneumaticDrive(LeafSystem):
                 pressures = self._cylinders.pressure_list(x, strokes)
             if self._is_control_instant(first + j):
                 if j == 0:
-                    command, z = self._law_entry.Eval(context)
+                    command, z = self._law(context)
                 else:
                     if desired is None:
                         desired = self._desired_state.Eval(context).tolist()
