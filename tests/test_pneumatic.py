@@ -27,6 +27,7 @@ from pydrake.systems.primitives import (
     LogVectorOutput,
     Multiplexer,
 )
+from pydrake.trajectories import PiecewisePolynomial
 from scipy.integrate import solve_ivp
 
 from workbench.errors import WorkbenchInputError
@@ -196,22 +197,6 @@ def test_system_flow_matches_the_orifice_function(command):
     area = valve_effective_area(PARAMS.valve, AIR) * abs(command)
     assert_allclose(flow, orifice_mass_flow(AIR.supply_pressure, p_chamber, area, AIR),
                     rtol=1e-12)
-
-
-def test_the_written_out_flow_step_is_the_general_one():
-    # `_one_step` (the drive's hot path) against `_step` with one substep, filling and
-    # venting over choked, subsonic and laminar pressure ratios and a closed valve.
-    cylinder = PneumaticCylinder(PARAMS, 1)
-    area = valve_effective_area(PARAMS.valve, AIR)
-    supply, atm = AIR.supply_pressure, AIR.atmospheric_pressure
-    cases = [(p, source, a, v) for p in (1.05e5, 2.0e5, 3.6e5, 5.5e5, 6.99e5, 7.0132e5, 8e5)
-             for source in (supply, atm) for a in (area, 0.3 * area, 0.0)
-             for v in (2e-5, 1.2e-4)]
-    for p, source, a, v in cases:
-        assert cylinder._one_step(p, source, a, v) == pytest.approx(
-            cylinder._step(p, source, a, v), rel=1e-14, abs=0.0)
-    moved = [cylinder._one_step(p, s, a, v) != p for p, s, a, v in cases if a > 0 and p != s]
-    assert all(moved)  # every open case does flow
 
 
 # ---------------------------------------------------------------- the cylinder at rest
@@ -512,11 +497,13 @@ def test_stroke_reference_outside_the_stroke_is_rejected(bad):
                                controller.stroke_range)
 
 
-def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5, load=0.0):
+def _rod_on_mass(mass, gains, reference, q0, t_end, load=0.0):
     """Cylinder + controller pushing a mass on a prismatic joint (discrete SAP plant, 1 ms),
-    against a constant force `load` [N] pushing the rod in."""
+    against a constant force `load` [N] pushing the rod in, the stroke reference [q*, q̇*]
+    from the trajectory `reference`: (t, q) logged every step."""
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(H))
+    plant.SetUseSampledOutputPorts(False)  # as the systems need (PneumaticCylinder)
     body = plant.AddRigidBody("load", SpatialInertia(mass, np.zeros(3),
                                                      UnitInertia.SolidSphere(0.05)))
     joint = plant.AddJoint(PrismaticJoint("slide", plant.world_frame(), body.body_frame(),
@@ -526,7 +513,7 @@ def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5, load=0.0):
     cylinder = builder.AddSystem(PneumaticCylinder(PARAMS, time_step=H))
     controller = builder.AddSystem(StrokeController(gains, PARAMS))
     split = builder.AddSystem(Demultiplexer(2, 1))
-    reference = builder.AddSystem(ConstantVectorSource([q1, 0.0]))
+    source = builder.AddSystem(TrajectorySource(reference, output_derivative_order=1))
     builder.Connect(plant.get_state_output_port(), split.get_input_port())
     builder.Connect(split.get_output_port(0), cylinder.GetInputPort("stroke"))
     builder.Connect(split.get_output_port(1), cylinder.GetInputPort("stroke_velocity"))
@@ -535,7 +522,7 @@ def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5, load=0.0):
     builder.Connect(cylinder.GetOutputPort("force"), total.get_input_port(0))
     builder.Connect(bias.get_output_port(), total.get_input_port(1))
     builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
-    builder.Connect(reference.get_output_port(), controller.GetInputPort("desired_state"))
+    builder.Connect(source.get_output_port(), controller.GetInputPort("desired_state"))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("estimated_state"))
     builder.Connect(cylinder.GetOutputPort("chamber_pressures"),
                     controller.GetInputPort("chamber_pressures"))
@@ -551,6 +538,11 @@ def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5, load=0.0):
     return found.sample_times(), found.data()[0]
 
 
+def _step_on_mass(mass, gains, q0=0.05, q1=0.10, t_end=1.5, load=0.0):
+    """`_rod_on_mass` with a step reference q* = q1 from q0 at rest [m]."""
+    return _rod_on_mass(mass, gains, PiecewisePolynomial([[q1]]), q0, t_end, load)
+
+
 @pytest.mark.parametrize("mass", [20.0, 80.0])  # ManGo joints reflect 10–80 kg to the rod
 def test_closed_loop_step_settles_on_the_target(mass):
     t, q = _step_on_mass(mass, StrokeControllerGains())
@@ -558,48 +550,17 @@ def test_closed_loop_step_settles_on_the_target(mass):
     progress = (q - 0.05) / 0.05
     t_rise = t[np.argmax(progress >= 0.9)] - t[np.argmax(progress >= 0.1)]
     assert 0.05 < t_rise < 0.25  # measured 0.13–0.14 s
-    assert progress.max() < 1.2  # overshoot: measured 0 % and 17.7 %
+    assert progress.max() < 1.2  # overshoot: measured 0 % and 17.6 %
     late = t >= 1.2
-    assert np.abs(q[late] - 0.10).max() < 0.5e-3  # measured ≤ 0.1 mm
+    assert np.abs(q[late] - 0.10).max() < 0.5e-3  # measured ≤ 0.18 mm
     assert np.ptp(q[late]) < 0.2e-3  # no sustained oscillation
 
 
 def _ramp_on_mass(mass, gains, speed=0.05, t_end=1.5):
-    """As `_step_on_mass`, the reference a ramp q* = 0.05 m + speed·t from rest [m, m/s]."""
-    from pydrake.trajectories import PiecewisePolynomial
-
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(H))
-    body = plant.AddRigidBody("load", SpatialInertia(mass, np.zeros(3),
-                                                     UnitInertia.SolidSphere(0.05)))
-    joint = plant.AddJoint(PrismaticJoint("slide", plant.world_frame(), body.body_frame(),
-                                          [1, 0, 0]))
-    plant.AddJointActuator("cylinder", joint)
-    plant.Finalize()
-    cylinder = builder.AddSystem(PneumaticCylinder(PARAMS, time_step=H))
-    controller = builder.AddSystem(StrokeController(gains, PARAMS))
-    split = builder.AddSystem(Demultiplexer(2, 1))
+    """`_rod_on_mass` with a ramp q* = 0.05 m + speed·t from rest [m, m/s]: (t, q, q*)."""
     ramp = PiecewisePolynomial.FirstOrderHold([0.0, t_end], [[0.05, 0.05 + speed * t_end]])
-    reference = builder.AddSystem(TrajectorySource(ramp, output_derivative_order=1))
-    builder.Connect(plant.get_state_output_port(), split.get_input_port())
-    builder.Connect(split.get_output_port(0), cylinder.GetInputPort("stroke"))
-    builder.Connect(split.get_output_port(1), cylinder.GetInputPort("stroke_velocity"))
-    builder.Connect(cylinder.GetOutputPort("force"), plant.get_actuation_input_port())
-    builder.Connect(reference.get_output_port(), controller.GetInputPort("desired_state"))
-    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("estimated_state"))
-    builder.Connect(cylinder.GetOutputPort("chamber_pressures"),
-                    controller.GetInputPort("chamber_pressures"))
-    builder.Connect(controller.GetOutputPort("valve_command"),
-                    cylinder.GetInputPort("valve_command"))
-    log = LogVectorOutput(split.get_output_port(0), builder, publish_period=H)
-    simulator = Simulator(builder.Build())
-    context = simulator.get_mutable_context()
-    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), [0.05])
-    cylinder.SetChamberPressures(context, *balanced_pressures(PARAMS), 0.05)
-    simulator.AdvanceTo(t_end)
-    found = log.FindLog(simulator.get_context())
-    t = found.sample_times()
-    return t, found.data()[0], 0.05 + speed * t
+    t, q = _rod_on_mass(mass, gains, ramp, 0.05, t_end)
+    return t, q, 0.05 + speed * t
 
 
 @pytest.mark.parametrize("mass", [20.0, 80.0])
@@ -623,7 +584,7 @@ def test_friction_feedforward_and_integral_remove_the_following_error(mass):
 def test_plain_pd_limit_cycles_on_the_heavy_load():
     # Why the force-feedback term: without it the same gains keep oscillating (mm-size).
     t, q = _step_on_mass(80.0, StrokeControllerGains(k_f=0.0, k_i=0.0, friction_feedforward=0.0))
-    assert np.ptp(q[t >= 1.2]) > 2e-3  # measured 10 mm peak to peak
+    assert np.ptp(q[t >= 1.2]) > 2e-3  # measured 12 mm peak to peak
 
 
 # ---------------------------------------------------------------- four drives in one Diagram
@@ -635,6 +596,7 @@ def test_four_drives_in_one_diagram_reach_their_targets():
     # not here (shared machines make timed tests flaky).
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(H))
+    plant.SetUseSampledOutputPorts(False)  # as the systems need (PneumaticCylinder)
     joints = []
     for i in range(4):
         body = plant.AddRigidBody(f"link{i}", SpatialInertia(1.0, np.zeros(3),

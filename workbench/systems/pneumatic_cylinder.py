@@ -208,7 +208,10 @@ class PneumaticCylinder(LeafSystem):
     exhausted (N, kg)], updated every `time_step` (module docstring: why discrete, the step).
     The default state is both chambers at atmospheric pressure at mid-stroke (an unpressurised
     drive); use `SetChamberPressures` to pre-charge. The absolute supply pressure is a numeric
-    parameter (index 0, size N): `SetSupplyPressure` per context.
+    parameter (index 0, size N): `SetSupplyPressure` per context. Fed from a discrete
+    MultibodyPlant updated at the same instants, give the plant unsampled output ports
+    (`mango_plant_config`): with Drake's default sampled ports this update reads the plant's
+    state after its step while the outputs read it before (tests/test_pneumatic_drive.py).
 
     Args:
         params: one `PneumaticDriveParams` for all N cylinders, or a sequence of N.
@@ -411,40 +414,11 @@ class PneumaticCylinder(LeafSystem):
         if area == 0.0:
             return p
         gain = self._gain_per_volume / volume  # h_s·n·R·T/V
-        low, high = min(p, p_source), max(p, p_source)
         for _ in range(self._substeps):
             m_dot, slope = self._flow(p, p_source, area)
-            p = min(max(p + gain * m_dot / (1.0 - gain * slope), low), high)
-            low, high = min(p, p_source), max(p, p_source)
+            p_next = p + gain * m_dot / (1.0 - gain * slope)
+            p = min(max(p_next, p), p_source) if p_source >= p else min(max(p_next, p_source), p)
         return p
-
-    def _one_step(self, p: float, p_source: float, area: float, volume: float) -> float:
-        """`_step` for one substep with `_flow` and `_psi` written out: the drive's hot path
-        (tests/test_pneumatic.py holds the two equal)."""
-        if area == 0.0:
-            return p
-        scale = area * self._inv_sqrt_t
-        filling = p_source >= p
-        r = p / p_source if filling else p_source / p
-        if r <= self._r_crit:
-            psi, d_psi = self._c1, 0.0
-        elif r > self._r_lam:
-            psi, d_psi = self._lam_slope * (1.0 - r), -self._lam_slope
-        else:
-            k, beta = self._k, self._beta
-            r_beta = r**beta
-            root = math.sqrt(1.0 - r_beta)
-            r_pow = r ** (1.0 / k)
-            psi = self._c2 * r_pow * root
-            d_psi = self._c2 * r_pow / r * (root / k - beta * r_beta / (2.0 * root))
-        if filling:
-            m_dot, slope = scale * p_source * psi, scale * d_psi
-            low, high = p, p_source
-        else:
-            m_dot, slope = -scale * p * psi, -scale * (psi - r * d_psi)
-            low, high = p_source, p
-        gain = self._gain_per_volume / volume
-        return min(max(p + gain * m_dot / (1.0 - gain * slope), low), high)
 
     # ------------------------------------------------------------------ list kernels
     # The update and outputs on plain lists (x the state as a list), shared with
@@ -458,7 +432,6 @@ class PneumaticCylinder(LeafSystem):
         n = self._n
         x_next = list(x)
         mass_per_pv = 1.0 / (self._poly * self._rt)
-        one_step = self._substeps == 1
         for i in range(n):
             length, a1, a2, _, v01, v02 = self._geometry[i][:6]
             s = min(max(strokes[i], 0.0), length)
@@ -468,12 +441,8 @@ class PneumaticCylinder(LeafSystem):
             area = self._area_e[i] * abs(u)
             source1, source2 = (supply[i], self._p_atm) if u > 0.0 else (self._p_atm, supply[i])
             v1, v2 = v01 + a1 * s, v02 + a2 * (length - s)
-            if one_step:
-                p1_next = self._one_step(p1, source1, area, v1)
-                p2_next = self._one_step(p2, source2, area, v2)
-            else:
-                p1_next = self._step(p1, source1, area, v1)
-                p2_next = self._step(p2, source2, area, v2)
+            p1_next = self._step(p1, source1, area, v1)
+            p2_next = self._step(p2, source2, area, v2)
             # Mass booked as it entered at constant volume, V·Δp/(n·R·T) (= Σ h_s·ṁ).
             dm1, dm2 = v1 * (p1_next - p1) * mass_per_pv, v2 * (p2_next - p2) * mass_per_pv
             supplied, exhausted = (dm1, -dm2) if u > 0.0 else (dm2, -dm1)

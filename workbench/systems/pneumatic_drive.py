@@ -270,25 +270,20 @@ class PneumaticDrive(LeafSystem):
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
         x, z, command, sampled, rates, _, pressures = self._sample_entry.Eval(context)
+        desired = self._desired_state.Eval(context).tolist()
         h, n = self._h_flow, self._n
-        k = self._update_index(context.get_time())
-        first = (k if k is not None else round(context.get_time() / self._time_step)) * (
-            self._substeps)
-        strokes, desired = sampled, None
+        first = round(context.get_time() / self._time_step) * self._substeps  # at k·h only
+        strokes, reference = sampled, desired
         for j in range(self._substeps):
             tau = j * h
             if j > 0:  # the strokes and the reference carried on at their sampled rates
                 strokes = [s + v * tau for s, v in zip(sampled, rates)]
                 pressures = self._cylinders.pressure_list(x, strokes)
+                reference = [q + desired[n + i] * tau
+                             for i, q in enumerate(desired[:n])] + desired[n:]
             if self._is_control_instant(first + j):
-                if j == 0:
-                    command, z = self._law(context)
-                else:
-                    if desired is None:
-                        desired = self._desired_state.Eval(context).tolist()
-                    reference = [q + desired[n + i] * tau for i, q in enumerate(desired[:n])]
-                    command, z = self._controller.law(reference + desired[n:], strokes + rates,
-                                                      pressures, self._gains, z)
+                command, z = self._controller.law(reference, strokes + rates, pressures,
+                                                  self._gains, z)
             x = self._cylinders.chamber_update(x, strokes, command, self._supply, pressures)
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x + z + command)
 

@@ -13,7 +13,7 @@ valve's flow gains K_qi = ∂ṁ_i/∂u and the air spring k_a = n·Σ p_i·A_i�
 m the reflected mass, c the friction's slope. With the plain PD the closed loop is
 m·s³ + c·s² + (k_a + K_F·k_d)·s + K_F·k_p: its s² coefficient is only the friction, so by Routh
 it is unstable for c·(k_a + K_F·k_d) < m·K_F·k_p; near rest the smoothed Coulomb slope
-(4 kN·s/m) keeps it bounded, and the loop settles into a limit cycle (10 mm peak to peak on
+(4 kN·s/m) keeps it bounded, and the loop settles into a limit cycle (12 mm peak to peak on
 an 80 kg load in tests/test_pneumatic.py). The term −k_f·F_p is the usual remedy (acceleration, or
 "pressure", feedback of PVA pneumatic servos); it adds m·K_F·k_f to the s² coefficient:
 
@@ -137,7 +137,10 @@ class StrokeController(LeafSystem):
     State: the integrated stroke error z [m·s] (discrete, size N, default 0), updated every
     `time_step`. The output is direct-feedthrough from all inputs. k_p, k_d, k_ff, k_f, k_i,
     integral_limit, friction_feedforward are numeric parameters (indices 0–6, size N each),
-    settable per context with `set_gains`.
+    settable per context with `set_gains`. Fed from a discrete MultibodyPlant updated at the
+    same instants, give the plant unsampled output ports (`mango_plant_config`): with Drake's
+    default sampled ports this update reads the plant's state after its step while the outputs
+    read it before (tests/test_pneumatic_drive.py).
 
     Args:
         gains: one `StrokeControllerGains` for all cylinders, or a sequence of N.
