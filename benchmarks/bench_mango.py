@@ -5,8 +5,8 @@ In one child process per case (so peak memory is its own):
 * the bare Diagram: the same plant, drives and programme, nothing that only reads it
   (`MakeBareMangoDiagram`), so full / bare is the workbench's own overhead;
 * real-time factor = simulated time / wall time on one core (best of `--repeats`), at the
-  scenarios' own step (2 ms; the controller at 1 kHz; bench_mango_time_step.py: accuracy
-  against a 0.25 ms step);
+  scenarios' own step and logging (4 ms in four 1 ms flow steps, the controller at 1 kHz,
+  logs every 8 ms; bench_mango_time_step.py: accuracy against a 0.25 ms step);
 * the planner + IK of the whole path (`PlanMangoCarry`: body path, (28)–(30), IK, strokes).
 
     python -m benchmarks.bench_mango [--repeats 2] [--quick]

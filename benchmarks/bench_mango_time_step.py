@@ -1,20 +1,26 @@
 """The plant's time step against speed and accuracy, chapter 2's carry (`mango-carry`,
-`mango-carry-3`, pneumatic drive).
+`mango-carry-3`, pneumatic drive; `mango-carry` also on a 2 s move, the sweep's fastest).
 
 Not a timed test: figures to read and compare, measured in one run on this machine. The
-issue's target is ≥ 5× real time on one core for `mango-carry`. At the 1 ms step the plant
-alone (SAP: two ball constraints, the box on the compliant table) costs ~190 µs a step, so
-the step is the lever; the stroke controller keeps its own 1 kHz rate (`drive.control_period`)
-whatever the step, so a longer step changes the numerics only, not the controller.
+issue's target is ≥ 5× real time on one core for `mango-carry`. The plant alone (SAP: two
+ball constraints, the box on the compliant table) costs ~125 µs a step and the drive's Python
+~100 µs whatever the step, so the step is the lever; the stroke controller keeps its own 1 kHz
+rate (`drive.control_period`) whatever the step, so a longer step changes the numerics only,
+not the controller.
 
 For each (step h, flow substeps) this runs the full Diagram and compares, against a reference
 at h = 0.25 ms (same controller), the study's measures (workbench/mango_metrics.py): the box's
 position and yaw tracking errors, every grasp's signed peak reaction along Ox and Oy of {S}
 over the run and at the start, and the largest deviation of the grasp-force series from the
-reference's, relative to the reference's largest force. One row also runs the controller at
-500 Hz (T_c = h = 2 ms): what a slower controller changes beside the step. The real-time
-factors here are in-process, best of `--repeats` SimulateMangoCarry runs, beside each other
-for comparison; the speed target is judged by bench_mango.py (fresh process per case).
+reference's, relative to the reference's largest force — over the whole run and after the
+first 0.1 s (the forces rise from 0 to ~1 N in the move's first 50 ms; a longer step lags that
+rise by about half a step, which is most of its deviation there). One row also runs the
+controller at 500 Hz (T_c = h = 2 ms): what a slower controller changes beside the step.
+Every run logs every `COMPARE_LOG_PERIOD` (a whole multiple of every step, so the series are
+compared sample for sample; the scenarios log every 8 ms). The real-time factors here are
+in-process, best of `--repeats` SimulateMangoCarry runs, with that logging, beside each other
+for comparison; the speed target is judged by bench_mango.py (fresh process per case, the
+scenario's own logging).
 
     python -m benchmarks.bench_mango_time_step [--repeats 2] [--quick]
 
@@ -36,7 +42,13 @@ RESULTS = Path(__file__).with_name("results")
 TARGET_REAL_TIME = 5.0
 REFERENCE = (0.00025, 1, 0.001)
 """(h [s], flow substeps, control period [s]) of the reference run."""
-CANDIDATES = ((0.001, 1, 0.001), (0.002, 2, 0.001), (0.002, 1, 0.002))
+CANDIDATES = ((0.001, 1, 0.001), (0.002, 2, 0.001), (0.004, 4, 0.001), (0.002, 1, 0.002))
+COMPARE_LOG_PERIOD = 0.004
+"""[s] The log period of every run here."""
+START_EDGE = 0.1
+"""[s] The forces' rise at the start of the move, left out of the `after_start` deviation."""
+MOVES = (("mango-carry", {}), ("mango-carry-3", {}), ("mango-carry", {"path.duration": 2.0}))
+"""(scenario, overrides): the scenarios' own 5 s moves, then the sweep's fastest."""
 
 
 def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, dict]:
@@ -47,7 +59,7 @@ def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, d
     h, substeps, control_period = step
     scenario = get_scenario(name).load({
         "time_step": h, "drive.substeps": substeps, "drive.control_period": control_period,
-        "drive.kind": "pneumatic", **overrides})
+        "drive.kind": "pneumatic", "log_period": COMPARE_LOG_PERIOD, **overrides})
     walls = []
     for _ in range(repeats):
         run, _ = SimulateMangoCarry(scenario, progress=False)
@@ -73,13 +85,17 @@ def _against(row: dict, series: dict, ref_row: dict, ref_series: dict) -> dict:
     f = np.stack([[np.interp(t, series["t"], series["f"][i, :, k]) for k in range(2)]
                   for i in range(series["f"].shape[0])], axis=0).transpose(0, 2, 1)
     scale = np.abs(ref_series["f"]).max()
+    late = t > START_EDGE
+    deviation = np.abs(f - ref_series["f"])
     peak_dev = {}
     for key, ref in ref_row["grasp_peaks_S"].items():
         mine = row["grasp_peaks_S"][key]
         peak_dev[key] = {k: abs(mine[k] - ref[k]) for k in ref}
     return {
-        "max_force_deviation_N": float(np.abs(f - ref_series["f"]).max()),
-        "max_force_deviation_rel": float(np.abs(f - ref_series["f"]).max() / scale),
+        "max_force_deviation_N": float(deviation.max()),
+        "max_force_deviation_rel": float(deviation.max() / scale),
+        "max_force_deviation_after_start_N": float(deviation[:, late].max()),
+        "max_force_deviation_after_start_rel": float(deviation[:, late].max() / scale),
         "max_peak_deviation_N": max(max(v.values()) for v in peak_dev.values()),
         "max_peak_deviation_rel": max(max(v.values()) for v in peak_dev.values()) / scale,
         "max_start_peak_deviation_N": max(v["start_peak_N"] for v in peak_dev.values()),
@@ -99,27 +115,31 @@ def main(argv: list[str] | None = None) -> dict:
     report = {"machine": platform.platform(), "cpus": os.cpu_count(),
               "load_average_1min_at_start": load, "quick": args.quick,
               "reference": dict(zip(("time_step_s", "substeps", "control_period_s"), REFERENCE)),
+              "compare_log_period_s": COMPARE_LOG_PERIOD, "start_edge_s": START_EDGE,
               "target_real_time": TARGET_REAL_TIME, "scenarios": {}}
-    for name in ("mango-carry", "mango-carry-3"):
+    for name, move in (MOVES[:2] if args.quick else MOVES):
+        label = name + (f" ({move['path.duration']:g} s move)" if move else "")
+        move = {**move, **overrides}
         start = time.perf_counter()
-        ref_row, ref_series = _run(name, REFERENCE, 1, overrides)
+        ref_row, ref_series = _run(name, REFERENCE, 1, move)
         rows = [ref_row]
-        print(f"{name:14s} reference h = {REFERENCE[0] * 1e3:.2f} ms: "
+        print(f"{label:24s} reference h = {REFERENCE[0] * 1e3:.2f} ms: "
               f"{ref_row['real_time_factor']:.2f}x real time "
               f"({time.perf_counter() - start:.0f} s)", flush=True)
         for step in CANDIDATES:
-            row, series = _run(name, step, args.repeats, overrides)
+            row, series = _run(name, step, args.repeats, move)
             row["against_reference"] = dev = _against(row, series, ref_row, ref_series)
             rows.append(row)
-            print(f"{name:14s} h = {step[0] * 1e3:.1f} ms x{step[1]} substeps, T_c = "
+            print(f"{label:24s} h = {step[0] * 1e3:.1f} ms x{step[1]}, T_c = "
                   f"{step[2] * 1e3:.0f} ms: {row['real_time_factor']:5.2f}x real time; against "
                   f"the reference: grasp forces within {dev['max_force_deviation_N']:.3f} N "
-                  f"({100 * dev['max_force_deviation_rel']:.1f} % of the largest), peaks "
-                  f"{dev['max_peak_deviation_N']:.3f} N, start peaks "
+                  f"({100 * dev['max_force_deviation_rel']:.1f} % of the largest; "
+                  f"{dev['max_force_deviation_after_start_N']:.3f} N after "
+                  f"{START_EDGE:g} s), peaks {dev['max_peak_deviation_N']:.3f} N, start peaks "
                   f"{dev['max_start_peak_deviation_N']:.4f} N, box error "
                   f"{1e3 * row['max_position_error_m']:.3f} mm (ref. "
                   f"{1e3 * ref_row['max_position_error_m']:.3f})", flush=True)
-        report["scenarios"][name] = rows
+        report["scenarios"][label] = rows
     RESULTS.mkdir(exist_ok=True)
     out = RESULTS / "mango_time_step.json"
     out.write_text(json.dumps(report, indent=2) + "\n")

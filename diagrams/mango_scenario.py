@@ -170,7 +170,10 @@ class MangoScenario:
     """Discrete step of the plant (SAP) and of the pneumatic drive's update [s] (the chambers
     take `drive.substeps` flow steps in it; the controller keeps `drive.control_period`)."""
     log_period: float = 0.01
-    """Sampling period of the logged signals [s]."""
+    """Sampling period of the logged signals [s], a whole multiple of time_step. (The plant's
+    output ports are unsampled, `mango_plant_config`: a log between two steps would solve a
+    step from the held state at a later time, forces that no step applies, at the cost of an
+    extra solve.)"""
     gravity: float = 9.81
     """Gravity along −z [m/s²]."""
     contact_approximation: str = "lagged"
@@ -192,9 +195,11 @@ class MangoScenario:
             raise bad_value("settle_time", self.settle_time, "a time in [0, 60] s")
         if not (math.isfinite(self.time_step) and 0.0 < self.time_step <= 0.005):
             raise bad_value("time_step", self.time_step, "a step in (0, 0.005] s")
-        if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
+        steps_per_log = self.log_period / self.time_step if math.isfinite(self.log_period) else 0
+        if not (self.log_period <= 1.0 and steps_per_log >= 1.0 - 1e-9
+                and abs(steps_per_log - round(steps_per_log)) < 1e-6):
             raise bad_value("log_period", self.log_period,
-                            f"a period in [time_step = {self.time_step}, 1] s")
+                            f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s")
         if not math.isfinite(self.gravity) or self.gravity < 0:
             raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         if self.contact_approximation not in CONTACT_APPROXIMATIONS:

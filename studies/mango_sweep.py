@@ -37,7 +37,12 @@ GAIN_SCALES = (0.5, 1.0, 2.0, 4.0)  # × (k_p, k_d) of StrokeControllerGains
 QUICK_DURATIONS = (2.0, 3.0)
 QUICK_SUPPLY_GAUGE = (6.0e5,)
 QUICK_GAIN_SCALES = (1.0, 2.0)
-FIXED = {"settle_time": 0.2, "drive.kind": "pneumatic"}
+# The 2 s moves want a finer plant step than the 5 s carry's 4 ms: on a 2 s move the 4 ms
+# step puts the peak grasp forces 0.039 N and the box's error 0.08 mm off a 0.25 ms step's,
+# 2 ms 0.023 N and 0.04 mm (benchmarks/bench_mango_time_step.py). Two 1 ms flow steps, the
+# controller at 1 kHz, as in the scenario.
+FIXED = {"settle_time": 0.2, "drive.kind": "pneumatic", "time_step": 0.002,
+         "drive.substeps": 2, "log_period": 0.01}
 
 
 def _entry():

@@ -134,6 +134,7 @@ def test_three_robots_carry_the_box():
     ({"drive.kind": "hydraulic"}, r"drive\.kind = 'hydraulic'"),
     ({"path.lift": -0.01}, r"path\.lift"),
     ({"robots": [{"base": [0, 0, 0]}]}, r"robots"),
+    ({"log_period": 0.01}, r"log_period = 0\.01: a whole multiple of time_step = 0\.004 s"),
 ])
 def test_bad_input_names_the_parameter(overrides, match):
     entry = _entry()

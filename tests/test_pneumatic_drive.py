@@ -20,12 +20,18 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from diagrams import scenarios
-from diagrams.mango_carry import MakeMangoCarryDiagram, ReadMangoRun
+from diagrams.mango_carry import (
+    MakeMangoCarryDiagram,
+    PlanMangoCarry,
+    ReadMangoRun,
+    SimulateMangoCarry,
+)
 from workbench.errors import WorkbenchInputError
 from workbench.mango_model import mango_plant_config
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
 from workbench.systems.linkage import mango_mounts
 from workbench.systems.pneumatic_drive import PneumaticDrive
+from studies.mango_carry import case_metrics
 
 
 def _run(composed: bool, duration: float = 0.8):  # the path starts at 0.5 s
@@ -118,7 +124,7 @@ def test_default_layout_and_bad_indices():
 def _carry_forces(time_step: float, substeps: int, control_period: float = 0.001):
     """Grasp forces in {S} (N, T, 3) of a 2.5 s carry on the table, logged every 10 ms."""
     scenario = scenarios()["mango-carry"].load({
-        "time_step": time_step, "drive.substeps": substeps,
+        "time_step": time_step, "drive.substeps": substeps, "log_period": 0.01,
         "drive.control_period": control_period, "path.duration": 2.5, "settle_time": 0.3})
     built = MakeMangoCarryDiagram(scenario)
     simulator = Simulator(built.diagram, built.CreateInitialContext())
@@ -136,6 +142,34 @@ def test_the_plant_step_leaves_the_grasp_forces_alone():
     scale = np.abs(fine[..., :2]).max()
     assert scale > 0.5  # the robots do push the box (measured ~1.4 N)
     assert np.abs(coarse[..., :2] - fine[..., :2]).max() < 0.05 * scale
+
+
+def test_the_scenarios_own_step_keeps_the_studys_measures():
+    """mango-carry's own step (4 ms in four 1 ms flow steps, chosen for speed: benchmarks/
+    bench_mango_time_step.py) against a 0.5 ms step over the whole Appendix-1 move, on the
+    measures the study reports: every grasp's signed peak along Ox and Oy of {S}, over the run
+    and at the start (C5), and the box's tracking errors. The forces' rise in the move's first
+    0.1 s lags by about half a step and is left out of the pointwise comparison."""
+    own = scenarios()["mango-carry"].load({})
+    fine = scenarios()["mango-carry"].load({"time_step": 0.0005, "drive.substeps": 1})
+    assert own.time_step / own.drive.substeps == pytest.approx(0.001)
+    runs = {s.time_step: (SimulateMangoCarry(s, progress=False)[0], s) for s in (own, fine)}
+    metrics = {h: case_metrics(run, s, PlanMangoCarry(s)) for h, (run, s) in runs.items()}
+    m_own, m_fine = metrics[own.time_step], metrics[fine.time_step]
+    peaks = [key for key in m_fine["grasp_forces_N"] if "_S_" in key]
+    assert len(peaks) == 4
+    for key in peaks:
+        a, b = m_own["grasp_forces_N"][key], m_fine["grasp_forces_N"][key]
+        # Measured: peaks within 0.011 N of ~1.4 N, start peaks within 0.002 N.
+        assert abs(a["peak"]["value"] - b["peak"]["value"]) < 0.03, key
+        assert abs(a["start_peak"]["value"] - b["start_peak"]["value"]) < 0.01, key
+    for key in ("max_position_error_m", "max_yaw_error_rad"):
+        assert m_own["tracking"][key] == pytest.approx(m_fine["tracking"][key], rel=0.02), key  # 0.7 %
+    (r_own, _), (r_fine, _) = runs[own.time_step], runs[fine.time_step]
+    assert_allclose(r_own.t, r_fine.t)
+    late = r_fine.t > 0.1
+    deviation = np.abs(r_own.grasp_forces[:, late, :2] - r_fine.grasp_forces[:, late, :2])
+    assert deviation.max() < 0.025 * np.abs(r_fine.grasp_forces[..., :2]).max()  # 1.1 %
 
 
 def test_control_period_is_the_controllers_own():

@@ -1,8 +1,9 @@
 # Chapter 2's claim that (28)-(30) extend to any number of robots: three ManGo robots carry
 # the box along Appendix 1's path; the third grips its front face (+y_G, along the path).
 description: "2.2.2: three ManGo robots carry the box along Appendix 1's path, pneumatic drive"
-time_step: 0.002          # [s] plant step; grasp forces within ~2 % of a 0.25 ms step's (benchmarks/bench_mango_time_step.py)
-log_period: 0.01
+time_step: 0.004          # [s] plant step: peak grasp forces within 0.02 N, the box's error within 0.02 mm
+                          # of a 0.25 ms step's; a 2 s move wants 0.002 (benchmarks/bench_mango_time_step.py)
+log_period: 0.008         # [s] every other step (a whole multiple of time_step)
 settle_time: 0.5
 path:
   start: [-0.545, 0.175]
@@ -19,7 +20,7 @@ robots:
     grasp: [0.0, 0.05, 0.0]
 drive:
   kind: pneumatic
-  substeps: 2              # two 1 ms flow steps of the chambers per plant step
+  substeps: 4              # four 1 ms flow steps of the chambers per plant step
   control_period: 0.001    # [s] the stroke controller at 1 kHz whatever the plant's step
   stroke_gains:
     k_i: 100.0   # integral action on the stroke error (workbench/systems/stroke_controller.py)
