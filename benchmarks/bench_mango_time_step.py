@@ -16,7 +16,9 @@ reference's, relative to the reference's largest force — over the whole run an
 first 0.1 s (the forces rise from 0 to ~1 N in the move's first 50 ms; a longer step lags that
 rise by about half a step, which is most of its deviation there). One row also runs the
 controller at 500 Hz (T_c = h = 2 ms): what a slower controller changes beside the step.
-Every run logs every `COMPARE_LOG_PERIOD` (a whole multiple of every step, so the series are
+It also works out how explicit the seal friction is at each step (`_explicit_friction`: the
+plant holds the drive's force over its step, so the friction's slope acts as an explicit
+damper on the rod). Every run logs every `COMPARE_LOG_PERIOD` (a whole multiple of every step, so the series are
 compared sample for sample; the scenarios log every 8 ms). The real-time factors here are
 in-process, best of `--repeats` SimulateMangoCarry runs, with that logging, beside each other
 for comparison; the speed target is judged by bench_mango.py (fresh process per case, the
@@ -79,6 +81,57 @@ def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, d
     return row, series
 
 
+def _explicit_friction(name: str, steps) -> dict:
+    """How explicit the seal friction is at each step: the plant holds the drive's force
+    over a step, so the friction's slope c = F_c/v_s + b [N·s/m] (PneumaticCylinder) acts as
+    an explicit damper on the rod; h·c/m over the least effective rod mass m along the plan
+    must stay below 2 (stable) and is best below 1 (no alternation near zero speed). m =
+    1/(arm²·(M⁻¹)_jj) with the robots free (one arm alone), and with the closed chain (the
+    two ball constraints, the box held on the table in z, roll and pitch) as in the carry."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+    from pydrake.systems.framework import DiagramBuilder
+
+    from diagrams import get_scenario
+    from diagrams.mango_carry import AddMangoStation
+    from workbench.kinematics import mango
+
+    scenario = get_scenario(name).load({})
+    station = AddMangoStation(DiagramBuilder(), scenario)
+    plant, scene, plan = station.plant, station.scene, station.carry.plan
+    context = plant.CreateDefaultContext()
+    world = plant.world_frame()
+    v_box = scene.box_body.floating_velocities_start_in_v()
+    least = {"free": np.inf, "closed_chain": np.inf}
+    for k in range(0, plan.theta.shape[1], 10):
+        for i, robot in enumerate(scene.robots):
+            plant.SetPositions(context, robot.model_instance, plan.theta[i, k])
+        plant.SetFreeBodyPose(context, scene.box_body, plan.X_SG[k])
+        M_inv = np.linalg.inv(plant.CalcMassMatrix(context))
+        rows = [plant.CalcJacobianTranslationalVelocity(
+                    context, JacobianWrtVariable.kV, g.sensor_body.body_frame(), np.zeros(3),
+                    world, world)
+                - plant.CalcJacobianTranslationalVelocity(
+                    context, JacobianWrtVariable.kV, g.box_body.body_frame(), g.p_GQ, world,
+                    world) for g in scene.grasps]
+        rows.append(np.eye(plant.num_velocities())[[v_box, v_box + 1, v_box + 5]])
+        G = np.vstack(rows)
+        M_c = M_inv - M_inv @ G.T @ np.linalg.pinv(G @ M_inv @ G.T) @ G @ M_inv
+        for i, robot in enumerate(scene.robots):
+            arms = mango.moment_arms(plan.theta[i, k, :2])
+            for j in range(2):
+                v = robot.joints[j].velocity_start()
+                least["free"] = min(least["free"], 1.0 / (arms[j] ** 2 * M_inv[v, v]))
+                least["closed_chain"] = min(least["closed_chain"],
+                                            1.0 / (arms[j] ** 2 * M_c[v, v]))
+    cylinder = scenario.drive.pneumatic.cylinder
+    slope = cylinder.coulomb_friction / cylinder.friction_velocity_scale \
+        + cylinder.viscous_friction
+    return {"friction_slope_N_s_per_m": slope,
+            "least_rod_mass_kg": least,
+            "h_c_over_m": {f"{h * 1e3:g} ms": {key: h * slope / m for key, m in least.items()}
+                           for h in steps}}
+
+
 def _against(row: dict, series: dict, ref_row: dict, ref_series: dict) -> dict:
     """The row's deviations from the reference."""
     t = ref_series["t"]
@@ -117,6 +170,12 @@ def main(argv: list[str] | None = None) -> dict:
               "reference": dict(zip(("time_step_s", "substeps", "control_period_s"), REFERENCE)),
               "compare_log_period_s": COMPARE_LOG_PERIOD, "start_edge_s": START_EDGE,
               "target_real_time": TARGET_REAL_TIME, "scenarios": {}}
+    steps = sorted({step[0] for step in CANDIDATES})
+    report["explicit_friction"] = friction = _explicit_friction("mango-carry", steps)
+    print("seal friction as an explicit damper, h·c/m (least rod mass "
+          + ", ".join(f"{k} {m:.1f} kg" for k, m in friction["least_rod_mass_kg"].items())
+          + "): " + "; ".join(f"{h}: " + ", ".join(f"{k} {x:.2f}" for k, x in v.items())
+                              for h, v in friction["h_c_over_m"].items()), flush=True)
     for name, move in (MOVES[:2] if args.quick else MOVES):
         label = name + (f" ({move['path.duration']:g} s move)" if move else "")
         move = {**move, **overrides}

@@ -159,6 +159,18 @@ class MangoStation:
         owner = self.controller if name == "valve_command" else self.cylinders
         return owner.GetOutputPort(name)
 
+    def AddDriveSignals(self, builder: DiagramBuilder):
+        """One port with the four `DRIVE_SIGNALS` side by side (sizes 2c, c, 2c, c for the
+        c = 2N cylinders): the merged drive's own ``signals`` (one Python call per sample),
+        or a Multiplexer of the composed systems' outputs."""
+        if self.drive is not None:
+            return self.drive.GetOutputPort("signals")
+        c = 2 * self.carry.num_robots
+        mux = builder.AddNamedSystem("drive_signals", Multiplexer([2 * c, c, 2 * c, c]))
+        for k, name in enumerate(DRIVE_SIGNALS):
+            builder.Connect(self.drive_output(name), mux.get_input_port(k))
+        return mux.get_output_port()
+
     def initialize(self, root_context: Context) -> None:
         """Pre-charges the chambers to zero piston force at the starting strokes (no-op for
         the ideal drive); positions and the box pose are the plant's defaults already."""
@@ -262,6 +274,10 @@ def AddMangoStation(
     else:
         builder.Connect(feedforward.get_output_port(), plant.get_actuation_input_port())
     return station
+
+
+DRIVE_SIGNALS = ("chamber_pressures", "supply_mass_flow", "cumulative_air_mass", "valve_command")
+"""The pneumatic drive's logged outputs, in the order of its ``signals`` port."""
 
 
 def robot_name(i: int) -> str:
@@ -426,9 +442,7 @@ def MakeMangoCarryDiagram(
         "grasp": LogVectorOutput(sensor.get_output_port(), builder, period),
     }
     if station.pneumatic:
-        for name in ("chamber_pressures", "supply_mass_flow", "cumulative_air_mass",
-                     "valve_command"):
-            loggers[name] = LogVectorOutput(station.drive_output(name), builder, period)
+        loggers["drive"] = LogVectorOutput(station.AddDriveSignals(builder), builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log.{name}")
     for i, robot in enumerate(scene.robots):
@@ -568,12 +582,9 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
     nan = np.full((n, m, 2), np.nan)
     pressures, flow, air, valve = np.full((n, m, 2, 2), np.nan), nan, nan.copy(), nan.copy()
     if station.pneumatic:
-        _, p = log("chamber_pressures")
-        _, w = log("supply_mass_flow")
-        _, c = log("cumulative_air_mass")
-        _, u = log("valve_command")
-        p, w, c, u = p[:m], w[:m], c[:m], u[:m]
-        k = 2 * n  # cylinder index 2i + j
+        _, signals = log("drive")
+        k = 2 * n  # cylinders, cylinder index 2i + j
+        p, w, c, u = np.split(signals[:m], np.cumsum([2 * k, k, 2 * k]), axis=1)
         pressures = np.stack([np.stack([p[:, [2 * i + j, k + 2 * i + j]] for j in range(2)], 1)
                               for i in range(n)])
         flow = np.stack([w[:, 2 * i:2 * i + 2] for i in range(n)])

@@ -264,3 +264,18 @@ def test_a_substep_runs_the_law_on_the_carried_on_sample():
     np.testing.assert_allclose(after, x2 + z1 + u1, rtol=1e-14, atol=1e-18)
     assert np.abs(np.subtract(u1, u0)).max() > 1e-6  # the second law did change the command
     np.testing.assert_allclose(after[2 * n: 3 * n], s1)  # the stroke the flow ended at
+
+
+def test_signals_are_the_four_outputs_side_by_side():
+    """The port the loggers read holds exactly the four named outputs, at a control instant
+    (the law on the present sample) and between two (the held command)."""
+    drive, context = _standalone(control_period=0.004)
+    names = ("chamber_pressures", "supply_mass_flow", "cumulative_air_mass", "valve_command")
+    for t in (0.0, 0.002, 0.004):
+        context.SetTime(t)
+        context.SetDiscreteState(drive.EvalUniquePeriodicDiscreteUpdate(context))
+        parts = [drive.GetOutputPort(name).Eval(context) for name in names]
+        assert [len(p) for p in parts] == [4, 2, 4, 2]
+        np.testing.assert_array_equal(drive.GetOutputPort("signals").Eval(context),
+                                      np.concatenate(parts))
+        assert np.abs(parts[1]).max() > 0  # air does flow

@@ -70,6 +70,7 @@ class PneumaticDrive(LeafSystem):
         - supply_mass_flow
         - cumulative_air_mass
         - valve_command
+        - signals
 
     - ``joint_state`` size `state_size`, holding the N driven joints' angles θ [rad] at
       `position_indices` and their rates θ̇ [rad/s] at `velocity_indices` — e.g. a
@@ -84,6 +85,9 @@ class PneumaticDrive(LeafSystem):
     - ``cumulative_air_mass`` [kg], size 2N: [drawn from the supply; vented], since t = 0.
     - ``valve_command`` u ∈ [−1, 1], size N: the command the valves hold from now on — the
       law on the present sample at a control instant, else the held one.
+    - ``signals`` size 6N: the four above side by side, [chamber_pressures; supply_mass_flow;
+      cumulative_air_mass; valve_command], in one evaluation — for a logger (each Python
+      output a logger reads costs the Simulator a call into Python per sample).
 
     Joint and cylinder i are mounts[i]'s; strokes, commands and pressures are in that order.
 
@@ -207,6 +211,8 @@ class PneumaticDrive(LeafSystem):
                                      calc=self._CalcAirMass, prerequisites_of_calc={state})
         self.DeclareVectorOutputPort(name="valve_command", size=n, calc=self._CalcValveCommand,
                                      prerequisites_of_calc=now)
+        self.DeclareVectorOutputPort(name="signals", size=6 * n, calc=self._CalcSignals,
+                                     prerequisites_of_calc=now | {state})
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=float(time_step), offset_sec=0.0, update=self._Update
         )
@@ -298,17 +304,28 @@ class PneumaticDrive(LeafSystem):
     def _CalcPressures(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._sample_entry.Eval(context)[6])
 
-    def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
+    def _supply_flows(self, context: Context, command: list) -> list:
         x, _, _, strokes, _, _, pressures = self._sample_entry.Eval(context)
-        output.SetFromVector(self._cylinders.supply_flows(
-            x, strokes, self._command_now(context), self._supply, pressures))
+        return self._cylinders.supply_flows(x, strokes, command, self._supply, pressures)
+
+    def _air_mass(self, context: Context):
+        x = context.get_discrete_state(self._state_index).get_value()
+        return x[3 * self._n: self._num_cylinder_states]
+
+    def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self._supply_flows(context, self._command_now(context)))
 
     def _CalcAirMass(self, context: Context, output: BasicVector) -> None:
-        x = context.get_discrete_state(self._state_index).get_value()
-        output.SetFromVector(x[3 * self._n: self._num_cylinder_states])
+        output.SetFromVector(self._air_mass(context))
 
     def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._command_now(context))
+
+    def _CalcSignals(self, context: Context, output: BasicVector) -> None:
+        command = self._command_now(context)
+        output.SetFromVector(np.concatenate([
+            self._sample_entry.Eval(context)[6], self._supply_flows(context, command),
+            self._air_mass(context), command]))
 
 
 __all__ = ["PneumaticDrive"]
