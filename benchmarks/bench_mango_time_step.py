@@ -18,8 +18,9 @@ rise by about half a step, which is most of its deviation there). One row also r
 controller at 500 Hz (T_c = h = 2 ms): what a slower controller changes beside the step.
 It also works out how explicit the seal friction is at each step (`_explicit_friction`: the
 plant holds the drive's force over its step, so the friction's slope acts as an explicit
-damper on the rod). Every run logs every `COMPARE_LOG_PERIOD` (a whole multiple of every step, so the series are
-compared sample for sample; the scenarios log every 8 ms). The real-time factors here are
+damper on the rod). Every run logs every `COMPARE_LOG_PERIOD` (a whole multiple of every
+step, so the series are compared sample for sample; the scenarios log every 8 ms). The
+real-time factors here are
 in-process, best of `--repeats` SimulateMangoCarry runs, with that logging, beside each other
 for comparison; the speed target is judged by bench_mango.py (fresh process per case, the
 scenario's own logging).
@@ -48,7 +49,8 @@ CANDIDATES = ((0.001, 1, 0.001), (0.002, 2, 0.001), (0.004, 4, 0.001), (0.002, 1
 COMPARE_LOG_PERIOD = 0.004
 """[s] The log period of every run here."""
 START_EDGE = 0.1
-"""[s] The forces' rise at the start of the move, left out of the `after_start` deviation."""
+"""[s] The forces' rise at the start of the move (path.start_time = 0 in every scenario
+here), left out of the `after_start` deviation."""
 MOVES = (("mango-carry", {}), ("mango-carry-3", {}), ("mango-carry", {"path.duration": 2.0}))
 """(scenario, overrides): the scenarios' own 5 s moves, then the sweep's fastest."""
 

@@ -436,7 +436,7 @@ def MakeMangoCarryDiagram(
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
 
-    period = scenario.log_period
+    period = scenario.steps_per_log * scenario.time_step  # on the steps' own grid
     loggers = {
         "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
         "grasp": LogVectorOutput(sensor.get_output_port(), builder, period),

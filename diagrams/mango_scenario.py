@@ -196,10 +196,12 @@ class MangoScenario:
         if not (math.isfinite(self.time_step) and 0.0 < self.time_step <= 0.005):
             raise bad_value("time_step", self.time_step, "a step in (0, 0.005] s")
         steps_per_log = self.log_period / self.time_step if math.isfinite(self.log_period) else 0
-        if not (self.log_period <= 1.0 and steps_per_log >= 1.0 - 1e-9
-                and abs(steps_per_log - round(steps_per_log)) < 1e-6):
+        if not (self.log_period <= 1.0 and math.isfinite(steps_per_log)
+                and steps_per_log >= 1.0 - 1e-9
+                and abs(steps_per_log - round(steps_per_log)) < 1e-9):
             raise bad_value("log_period", self.log_period,
-                            f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s")
+                            f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s "
+                            "(set the two together)")
         if not math.isfinite(self.gravity) or self.gravity < 0:
             raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         if self.contact_approximation not in CONTACT_APPROXIMATIONS:
@@ -221,6 +223,11 @@ class MangoScenario:
     @property
     def move_end(self) -> float:
         return self.path.start_time + self.path.duration
+
+    @property
+    def steps_per_log(self) -> int:
+        """log_period in plant steps (validate: a whole number)."""
+        return int(round(self.log_period / self.time_step))
 
     @property
     def sim_duration(self) -> float:

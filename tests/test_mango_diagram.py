@@ -120,7 +120,7 @@ def test_three_robots_carry_the_box():
     assert e["max_position_error_m"] < 0.5e-3
     assert e["max_yaw_error_rad"] < np.radians(0.2)
     # The table bears the weight; three grippers share the pull.
-    assert np.all(np.abs(run.grasp_forces[:, 10:, 2]) < 0.2)
+    assert np.all(np.abs(run.grasp_forces[:, run.t >= 0.1, 2]) < 0.2)
 
 
 @pytest.mark.parametrize("overrides, match", [
@@ -135,6 +135,7 @@ def test_three_robots_carry_the_box():
     ({"path.lift": -0.01}, r"path\.lift"),
     ({"robots": [{"base": [0, 0, 0]}]}, r"robots"),
     ({"log_period": 0.01}, r"log_period = 0\.01: a whole multiple of time_step = 0\.004 s"),
+    ({"log_period": 0.0080001}, r"log_period = 0\.0080001: a whole multiple"),
 ])
 def test_bad_input_names_the_parameter(overrides, match):
     entry = _entry()

@@ -26,15 +26,15 @@ from diagrams.mango_carry import (
     ReadMangoRun,
     SimulateMangoCarry,
 )
+from studies.mango_carry import case_metrics
 from workbench.errors import WorkbenchInputError
 from workbench.mango_model import mango_plant_config
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
 from workbench.systems.linkage import mango_mounts
 from workbench.systems.pneumatic_drive import PneumaticDrive
-from studies.mango_carry import case_metrics
 
 
-def _run(composed: bool, duration: float = 0.8):  # the path starts at 0.5 s
+def _run(composed: bool, duration: float = 0.8):
     scenario = scenarios()["mango-carry"].load({  # the composed systems' timing: T_c = h
         "log_period": 0.005, "time_step": 0.001, "drive.substeps": 1,
         "drive.control_period": 0.001})
@@ -47,7 +47,29 @@ def _run(composed: bool, duration: float = 0.8):  # the path starts at 0.5 s
         simulator.AdvanceTo(t)
         samples.append(plant.GetPositionsAndVelocities(
             plant.GetMyContextFromRoot(simulator.get_context())).copy())
-    return np.array(samples), ReadMangoRun(built, simulator.get_context()), built
+    run = ReadMangoRun(built, simulator.get_context())
+    _check_the_last_log_against_the_outputs(run, built, simulator.get_context())
+    return np.array(samples), run, built
+
+
+def _check_the_last_log_against_the_outputs(run, built, root_context):
+    """ReadMangoRun's split of the one logged drive port against the named outputs evaluated
+    now (the run ends on a log instant)."""
+    assert run.t[-1] == pytest.approx(root_context.get_time())
+    n = run.num_robots
+
+    def now(name):
+        port = built.station.drive_output(name)
+        return port.Eval(port.get_system().GetMyContextFromRoot(root_context))
+
+    p, w = now("chamber_pressures"), now("supply_mass_flow")
+    air, u = now("cumulative_air_mass"), now("valve_command")
+    c = 2 * n  # cylinder 2i + j is robot i's joint j + 1
+    assert_allclose(run.chamber_pressures[:, -1, :, 0], p[:c].reshape(n, 2), rtol=1e-15)
+    assert_allclose(run.chamber_pressures[:, -1, :, 1], p[c:].reshape(n, 2), rtol=1e-15)
+    assert_allclose(run.supply_mass_flow[:, -1], w.reshape(n, 2), rtol=1e-15)
+    assert_allclose(run.air_mass_supplied[:, -1], air[:c].reshape(n, 2), rtol=1e-15)
+    assert_allclose(run.valve_command[:, -1], u.reshape(n, 2), rtol=1e-15)
 
 
 def test_merged_drive_reproduces_the_composed_diagram():
@@ -162,14 +184,17 @@ def test_the_scenarios_own_step_keeps_the_studys_measures():
         a, b = m_own["grasp_forces_N"][key], m_fine["grasp_forces_N"][key]
         # Measured: peaks within 0.011 N of ~1.4 N, start peaks within 0.002 N.
         assert abs(a["peak"]["value"] - b["peak"]["value"]) < 0.03, key
-        assert abs(a["start_peak"]["value"] - b["start_peak"]["value"]) < 0.01, key
+        assert abs(a["start_peak"]["value"] - b["start_peak"]["value"]) < 0.005, key
     for key in ("max_position_error_m", "max_yaw_error_rad"):
-        assert m_own["tracking"][key] == pytest.approx(m_fine["tracking"][key], rel=0.02), key  # 0.7 %
+        # Measured within 0.7 %.
+        assert m_own["tracking"][key] == pytest.approx(m_fine["tracking"][key], rel=0.02), key
     (r_own, _), (r_fine, _) = runs[own.time_step], runs[fine.time_step]
     assert_allclose(r_own.t, r_fine.t)
-    late = r_fine.t > 0.1
+    late = r_fine.t > own.path.start_time + 0.1
     deviation = np.abs(r_own.grasp_forces[:, late, :2] - r_fine.grasp_forces[:, late, :2])
-    assert deviation.max() < 0.025 * np.abs(r_fine.grasp_forces[..., :2]).max()  # 1.1 %
+    # Measured 1.1 % on the 8 ms log against 0.5 ms (2.2 % on a 4 ms log against 0.25 ms,
+    # bench_mango_time_step.py).
+    assert deviation.max() < 0.025 * np.abs(r_fine.grasp_forces[..., :2]).max()
 
 
 def test_control_period_is_the_controllers_own():

@@ -194,7 +194,7 @@ class PneumaticDrive(LeafSystem):
         # One cache entry holds what the update and every output share, worked out once per
         # step: the plant's update asks for the actuation, then this system's update runs on
         # the same sample. (The law runs in the update; a cache entry for it cost more than
-        # the loggers' own evaluations at their 10 ms.)
+        # the loggers' own evaluations, once per log through ``signals``.)
         self._sample_entry = self.DeclareCacheEntry(
             description="sample", value_producer=ValueProducer(
                 allocate=Value[object]().Clone, calc=self._CalcSample),
