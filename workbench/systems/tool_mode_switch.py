@@ -32,6 +32,14 @@ class ToolModeSwitch(LeafSystem):
     tool's position, which is continuous; only the joint's drive force changes, from the
     hold to the law, whose feedthrough term starts it at f ≈ f_e.
 
+    Timing: chapter 1's plant has Drake's sampled output ports, and an update at the plant's
+    instants reads them after the plant's step, so the update at t compares the contact
+    force at t + h (while the law feeding the step reads the force at t): the contact switch
+    acts on the first step that starts at or above the threshold. Measured against a switch
+    on the pre-step force: one 1 ms step earlier (0.424 against 0.425 s), 0.1 N apart at the
+    switch, nothing lasting (the mode latches and the law has no memory). Unsampled ports,
+    which chapter 2 needs, would make the force loop algebraic here.
+
     Args:
         period: update period [s] (the plant's time step).
         switch: "contact" or "schedule".
