@@ -1,5 +1,6 @@
 """The timing harness the Diagram benchmarks share: best-of wall time of a fresh Simulator,
-the full/bare figures, and one measurement per fresh process (so peak memory is its own)."""
+the full/bare figures, one measurement per fresh process (so peak memory is its own), and
+where the results go."""
 
 from __future__ import annotations
 
@@ -7,6 +8,9 @@ import multiprocessing
 import resource
 import time
 from collections.abc import Callable
+from pathlib import Path
+
+RESULTS = Path(__file__).with_name("results")
 
 
 def best_wall(make: Callable, duration: float, repeats: int) -> float:
@@ -46,3 +50,15 @@ def in_fresh_process(fn: Callable, *args):
     """fn(*args) in a new spawned interpreter (a module-level fn), for a clean peak RSS."""
     with multiprocessing.get_context("spawn").Pool(1) as pool:
         return pool.apply(fn, args)
+
+
+def write_results(filename: str, data: dict) -> Path:
+    """Writes `data` to benchmarks/results/`filename` with the studies' JSON writer (numpy
+    values as plain numbers) and says where."""
+    from workbench.outputs import write_json
+
+    RESULTS.mkdir(exist_ok=True)
+    out = RESULTS / filename
+    write_json(out, data)
+    print(f"wrote {out}")
+    return out

@@ -17,14 +17,11 @@ Writes benchmarks/results/bench_mango.json. Targets: real-time factor ≥ 5, pla
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import time
-from pathlib import Path
 
-from benchmarks._timing import best_wall, in_fresh_process, speed_figures
+from benchmarks._timing import best_wall, in_fresh_process, speed_figures, write_results
 
-RESULTS = Path(__file__).with_name("results")
 CASES = (("mango-carry", "pneumatic"), ("mango-carry", "ideal"), ("mango-carry-3", "pneumatic"),
          ("mango-carry-3", "ideal"))
 
@@ -80,10 +77,7 @@ def main() -> None:
               f"{row['bare_real_time_factor']:5.2f}x, full/bare {row['full_over_bare']:.3f}, "
               f"plan + IK {row['plan_s'] * 1e3:.1f} ms ({row['plan_samples']} samples), "
               f"build {row['build_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB")
-    RESULTS.mkdir(exist_ok=True)
-    out = RESULTS / "bench_mango.json"
-    out.write_text(json.dumps({"machine": platform.platform(), "runs": rows}, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results("bench_mango.json", {"machine": platform.platform(), "runs": rows})
 
 
 if __name__ == "__main__":

@@ -33,15 +33,14 @@ Writes benchmarks/results/mango_time_step.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
-from pathlib import Path
 
 import numpy as np
 
-RESULTS = Path(__file__).with_name("results")
+from benchmarks._timing import write_results
+
 TARGET_REAL_TIME = 5.0
 REFERENCE = (0.00025, 1, 0.001)
 """(h [s], flow substeps, control period [s]) of the reference run."""
@@ -201,10 +200,7 @@ def main(argv: list[str] | None = None) -> dict:
                   f"{1e3 * row['max_position_error_m']:.3f} mm (ref. "
                   f"{1e3 * ref_row['max_position_error_m']:.3f})", flush=True)
         report["scenarios"][label] = rows
-    RESULTS.mkdir(exist_ok=True)
-    out = RESULTS / "mango_time_step.json"
-    out.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results("mango_time_step.json", report)
     return report
 
 

@@ -16,14 +16,11 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import json
 import platform
 import time
-from pathlib import Path
 
-from benchmarks._timing import best_wall, in_fresh_process, speed_figures
+from benchmarks._timing import best_wall, in_fresh_process, speed_figures, write_results
 
-RESULTS = Path(__file__).with_name("results")
 #: The position-control run of 1.2.5 and the position–force run of 1.2.9 (whose force loop —
 #: contact sensor, velocity sensor, law, switch — acts on the plant, so it is in "bare" too).
 SCENARIOS = ("puma-sphere-position", "puma-sphere-force")
@@ -70,10 +67,7 @@ def main() -> None:
             f"{row['bare_real_time_factor']:5.2f}x, full/bare {row['full_over_bare']:.3f}, "
             f"build {row['build_and_plan_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB"
         )
-    RESULTS.mkdir(exist_ok=True)
-    out = RESULTS / "puma_diagram.json"
-    out.write_text(json.dumps({"machine": platform.platform(), "runs": rows}, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results("puma_diagram.json", {"machine": platform.platform(), "runs": rows})
 
 
 if __name__ == "__main__":

@@ -16,15 +16,14 @@ Writes benchmarks/results/puma_time_step.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
-from pathlib import Path
 
 import numpy as np
 
-RESULTS = Path(__file__).with_name("results")
+from benchmarks._timing import write_results
+
 TARGET_REAL_TIME = 5.0
 
 
@@ -84,10 +83,7 @@ def main(argv: list[str] | None = None) -> dict:
         "best_force_mode_real_time": best["real_time_factor"],
         "target_met_at_any_step": best["real_time_factor"] >= TARGET_REAL_TIME,
     }
-    RESULTS.mkdir(exist_ok=True)
-    out = RESULTS / "puma_time_step.json"
-    out.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results("puma_time_step.json", report)
     return report
 
 

@@ -16,16 +16,12 @@ Writes benchmarks/results/bench_snake.json.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import time
-from pathlib import Path
 
 import numpy as np
 
-from benchmarks._timing import best_wall, in_fresh_process, speed_figures
-
-RESULTS = Path(__file__).with_name("results")
+from benchmarks._timing import best_wall, in_fresh_process, speed_figures, write_results
 
 
 def _best(function, repeats: int) -> float:
@@ -126,11 +122,8 @@ def main() -> None:
         f"{row['bare_real_time_factor']:.2f}x, full/bare {row['full_over_bare']:.3f}, "
         f"build {row['build_and_plan_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB"
     )
-    RESULTS.mkdir(exist_ok=True)
-    out = RESULTS / "bench_snake.json"
-    data = {"machine": platform.platform(), "planning": planning, "ik": ik, "diagram": row}
-    out.write_text(json.dumps(data, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results("bench_snake.json",
+                  {"machine": platform.platform(), "planning": planning, "ik": ik, "diagram": row})
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ from workbench.pneumatic_params import (
     validate_gains,
 )
 from workbench.planning.cooperative import APPENDIX1_START_XY, APPENDIX1_TRAVEL
+from workbench.sampling import whole_steps
 
 DRIVE_KINDS = ("pneumatic", "ideal")
 CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
@@ -195,10 +196,7 @@ class MangoScenario:
             raise bad_value("settle_time", self.settle_time, "a time in [0, 60] s")
         if not (math.isfinite(self.time_step) and 0.0 < self.time_step <= 0.005):
             raise bad_value("time_step", self.time_step, "a step in (0, 0.005] s")
-        steps_per_log = self.log_period / self.time_step if math.isfinite(self.log_period) else 0
-        if not (self.log_period <= 1.0 and math.isfinite(steps_per_log)
-                and steps_per_log >= 1.0 - 1e-9
-                and abs(steps_per_log - round(steps_per_log)) < 1e-9):
+        if not (self.log_period <= 1.0 and whole_steps(self.log_period, self.time_step)):
             raise bad_value("log_period", self.log_period,
                             f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s "
                             "(set the two together)")
@@ -215,8 +213,7 @@ class MangoScenario:
         self.drive.validate()
         if self.drive.kind == "pneumatic":
             flow_step = self.time_step / self.drive.substeps
-            ratio = self.drive.control_period / flow_step
-            if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            if not whole_steps(self.drive.control_period, flow_step):
                 raise bad_value("drive.control_period", self.drive.control_period,
                                 f"a whole multiple of time_step/drive.substeps = {flow_step:g} s")
 
@@ -226,8 +223,8 @@ class MangoScenario:
 
     @property
     def steps_per_log(self) -> int:
-        """log_period in plant steps (validate: a whole number)."""
-        return int(round(self.log_period / self.time_step))
+        """log_period in plant steps (a whole number: `validate`)."""
+        return whole_steps(self.log_period, self.time_step)
 
     @property
     def sim_duration(self) -> float:

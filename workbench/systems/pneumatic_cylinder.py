@@ -383,6 +383,13 @@ class PneumaticCylinder(LeafSystem):
         p2 = x[n + i] * ((v02 + a2 * (length - s_ref)) / (v02 + a2 * (length - s))) ** poly
         return p1, p2
 
+    def _pressures_of(self, i: int, x: list, stroke: float, pressures: list | None):
+        """(p1, p2) of cylinder i: from `pressures` (a `pressure_list`) if given, else worked
+        out from the state."""
+        if pressures is None:
+            return self._chamber_pressures(i, x, stroke)
+        return pressures[i], pressures[self._n + i]
+
     def _psi(self, r: float) -> tuple[float, float]:
         """Ψ(r) and dΨ/dr, the scalar twin of `orifice_flow_function` (faster on 2N ≤ ~10
         chambers than numpy; the tests hold the two equal)."""
@@ -435,8 +442,7 @@ class PneumaticCylinder(LeafSystem):
         for i in range(n):
             length, a1, a2, _, v01, v02 = self._geometry[i][:6]
             s = min(max(strokes[i], 0.0), length)
-            p1, p2 = (self._chamber_pressures(i, x, s) if pressures is None
-                      else (pressures[i], pressures[n + i]))
+            p1, p2 = self._pressures_of(i, x, s, pressures)
             u = min(max(commands[i], -1.0), 1.0)
             area = self._area_e[i] * abs(u)
             source1, source2 = (supply[i], self._p_atm) if u > 0.0 else (self._p_atm, supply[i])
@@ -455,12 +461,10 @@ class PneumaticCylinder(LeafSystem):
                       pressures: list | None = None) -> list:
         """F [N] per cylinder (the ``force`` output) at state `x`, strokes and velocities
         (`pressures` as in `chamber_update`)."""
-        n = self._n
-        force = [0.0] * n
+        force = [0.0] * self._n
         for i, (s, v) in enumerate(zip(strokes, velocities)):
             length, a1, a2, a_rod, _, _, f_c, b, v_s, k_stop, c_stop = self._geometry[i]
-            p1, p2 = (self._chamber_pressures(i, x, s) if pressures is None
-                      else (pressures[i], pressures[n + i]))
+            p1, p2 = self._pressures_of(i, x, s, pressures)
             f = p1 * a1 - p2 * a2 - self._p_atm * a_rod - f_c * math.tanh(v / v_s) - b * v
             if s < 0.0:
                 f += max(0.0, -k_stop * s - c_stop * v)  # pushes out, never pulls
@@ -478,13 +482,11 @@ class PneumaticCylinder(LeafSystem):
                      pressures: list | None = None) -> list:
         """Mass flow from the supply [kg/s] per cylinder (the ``supply_mass_flow`` output;
         `pressures` as in `chamber_update`)."""
-        n = self._n
-        flow = [0.0] * n
+        flow = [0.0] * self._n
         for i, (s, u) in enumerate(zip(strokes, commands)):
             u = min(max(u, -1.0), 1.0)
             if u != 0.0:
-                p1, p2 = (self._chamber_pressures(i, x, s) if pressures is None
-                          else (pressures[i], pressures[n + i]))
+                p1, p2 = self._pressures_of(i, x, s, pressures)
                 p = p1 if u > 0.0 else p2
                 flow[i] = self._flow(p, supply[i], self._area_e[i] * abs(u))[0]
         return flow

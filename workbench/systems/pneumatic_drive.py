@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import Value
@@ -41,10 +42,23 @@ from pydrake.systems.framework import (
 
 from workbench.errors import bad_value
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
+from workbench.sampling import whole_steps
 from workbench.systems.contexts import own_context
 from workbench.systems.linkage import CylinderLinkage
 from workbench.systems.pneumatic_cylinder import PneumaticCylinder
 from workbench.systems.stroke_controller import StrokeController
+
+
+class _Sample(NamedTuple):
+    """What the update and every output share at one instant, as lists."""
+
+    x: list  # the 5N cylinder states
+    z: list  # the N stroke-error integrals
+    held: list  # the N valve commands held since the last control instant
+    strokes: list  # q [m]
+    rates: list  # q̇ [m/s]
+    arms: list  # dq/dθ [m/rad]
+    pressures: list  # [p1 (N); p2 (N)] [Pa] at the strokes
 
 
 def _indices(value, n: int, size: int, name: str) -> list[int]:
@@ -154,15 +168,14 @@ class PneumaticDrive(LeafSystem):
             raise bad_value("time_step", time_step, "finite and > 0 s")
         h_flow = float(time_step) / substeps
         control_period = float(time_step) if control_period is None else control_period
-        ratio = control_period / h_flow if isinstance(control_period, (int, float)) else math.nan
-        if not (math.isfinite(ratio) and ratio >= 1.0 - 1e-9
-                and abs(ratio - round(ratio)) < 1e-6):
+        # Counted in flow steps (integers), so the control instants never drift off the grid.
+        flow_steps_per_control = whole_steps(control_period, h_flow)
+        if flow_steps_per_control is None:
             raise bad_value("control_period", control_period,
                             f"a positive whole multiple of time_step/substeps = {h_flow:g} s")
-        # Counted in flow steps (integers), so the control instants never drift off the grid.
         self._h_flow, self._substeps = h_flow, substeps
         self._time_step = float(time_step)
-        self._flow_steps_per_control = int(round(ratio))
+        self._flow_steps_per_control = flow_steps_per_control
         self._control_period = self._flow_steps_per_control * h_flow
         self._cylinders = PneumaticCylinder(params, n, time_step=h_flow)
         if self._cylinders.num_cylinders != n:
@@ -243,21 +256,21 @@ class PneumaticDrive(LeafSystem):
     # ------------------------------------------------------------------ evaluation
 
     def _CalcSample(self, context: Context, value) -> None:
-        """(cylinder state, z, held u, q, q̇, dq/dθ, [p1; p2]) as lists."""
         x = context.get_discrete_state(self._state_index).get_value().tolist()
         joint = self._joint_state.Eval(context).tolist()
         strokes, arms = self._linkage.strokes_and_arms([joint[i] for i in self._q_index])
         rates = [a * joint[i] for a, i in zip(arms, self._v_index)]
         m, n = self._num_cylinder_states, self._n
         x_cyl = x[:m]
-        value.set_value((x_cyl, x[m: m + n], x[m + n:], strokes, rates, arms,
-                         self._cylinders.pressure_list(x_cyl, strokes)))
+        value.set_value(_Sample(x_cyl, x[m: m + n], x[m + n:], strokes, rates, arms,
+                                self._cylinders.pressure_list(x_cyl, strokes)))
 
     def _law(self, context: Context) -> tuple[list, list]:
         """(u, z_next) of the stroke controller on the sample."""
-        _, z, _, strokes, rates, _, pressures = self._sample_entry.Eval(context)
+        sample = self._sample_entry.Eval(context)
         return self._controller.law(self._desired_state.Eval(context).tolist(),
-                                    strokes + rates, pressures, self._gains, z)
+                                    sample.strokes + sample.rates, sample.pressures,
+                                    self._gains, sample.z)
 
     def _is_control_instant(self, flow_step: int) -> bool:
         return flow_step % self._flow_steps_per_control == 0
@@ -272,7 +285,7 @@ class PneumaticDrive(LeafSystem):
         k = self._update_index(context.get_time())
         if k is not None and self._is_control_instant(k * self._substeps):
             return self._law(context)[0]
-        return self._sample_entry.Eval(context)[2]
+        return self._sample_entry.Eval(context).held
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
         x, z, command, sampled, rates, _, pressures = self._sample_entry.Eval(context)
@@ -294,19 +307,21 @@ class PneumaticDrive(LeafSystem):
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x + z + command)
 
     def _CalcActuation(self, context: Context, output: BasicVector) -> None:
-        x, _, _, strokes, rates, arms, pressures = self._sample_entry.Eval(context)
-        force = self._cylinders.piston_forces(x, strokes, rates, pressures)
+        sample = self._sample_entry.Eval(context)
+        force = self._cylinders.piston_forces(sample.x, sample.strokes, sample.rates,
+                                              sample.pressures)
         out = list(self._offset)
-        for i, arm, f in zip(self._u_index, arms, force):
+        for i, arm, f in zip(self._u_index, sample.arms, force):
             out[i] += arm * f
         output.SetFromVector(out)
 
     def _CalcPressures(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self._sample_entry.Eval(context)[6])
+        output.SetFromVector(self._sample_entry.Eval(context).pressures)
 
     def _supply_flows(self, context: Context, command: list) -> list:
-        x, _, _, strokes, _, _, pressures = self._sample_entry.Eval(context)
-        return self._cylinders.supply_flows(x, strokes, command, self._supply, pressures)
+        sample = self._sample_entry.Eval(context)
+        return self._cylinders.supply_flows(sample.x, sample.strokes, command, self._supply,
+                                            sample.pressures)
 
     def _air_mass(self, context: Context):
         x = context.get_discrete_state(self._state_index).get_value()
@@ -324,7 +339,7 @@ class PneumaticDrive(LeafSystem):
     def _CalcSignals(self, context: Context, output: BasicVector) -> None:
         command = self._command_now(context)
         output.SetFromVector(np.concatenate([
-            self._sample_entry.Eval(context)[6], self._supply_flows(context, command),
+            self._sample_entry.Eval(context).pressures, self._supply_flows(context, command),
             self._air_mass(context), command]))
 
 
