@@ -43,9 +43,7 @@ def time_per_step(config: ContactConfig, surface: SphereSurface) -> tuple[float,
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     AddTissue(plant, surface, config)
     # So heavy that the tissue cannot push it out over the timed steps: steady contact.
-    tool = plant.AddRigidBody(
-        "tool", SpatialInertia.SolidSphereWithMass(1e7, TOOL_SPHERE_RADIUS)
-    )
+    tool = plant.AddRigidBody("tool", SpatialInertia.SolidSphereWithMass(1e7, TOOL_SPHERE_RADIUS))
     AddToolSphereContact(plant, tool, RigidTransform(), TOOL_SPHERE_RADIUS, config)
     p_WS, nu = surface.reference_contact()
     frame = plant.AddFrame(
@@ -83,8 +81,15 @@ def main() -> dict:
         )
         calibration_time = time.perf_counter() - start
         step_time, polygons = time_per_step(config, surface)
-        rows.append(dict(hint=hint, modulus=modulus, calibration_time_s=calibration_time,
-                         time_per_step_s=step_time, contact_polygons=polygons))
+        rows.append(
+            dict(
+                hint=hint,
+                modulus=modulus,
+                calibration_time_s=calibration_time,
+                time_per_step_s=step_time,
+                contact_polygons=polygons,
+            )
+        )
     finest = rows[-1]["modulus"]
     for row in rows:
         # F is linear in E: at the finest mesh's modulus, F(hint) = c·δ₀·E_finest/E(hint).
@@ -99,25 +104,41 @@ def main() -> dict:
             surface, TOOL_SPHERE_RADIUS, depth, base.stiffness, config
         )
         step_time, polygons = time_per_step(config, surface)
-        tool_rows.append(dict(tool_hint=tool_hint, modulus=modulus, time_per_step_s=step_time,
-                              contact_polygons=polygons))
+        tool_rows.append(
+            dict(
+                tool_hint=tool_hint,
+                modulus=modulus,
+                time_per_step_s=step_time,
+                contact_polygons=polygons,
+            )
+        )
     finest_tool = tool_rows[-1]["modulus"]
     for row in tool_rows:
         row["relative_to_finest"] = finest_tool / row["modulus"] - 1.0
 
-    report = dict(depth_m=depth, tool_radius_m=TOOL_SPHERE_RADIUS, tolerance=TOLERANCE,
-                  tissue_hints=rows, chosen_tissue_hint=chosen,
-                  default_tool_hint=base.tool_resolution_hint, tool_hints=tool_rows)
+    report = dict(
+        depth_m=depth,
+        tool_radius_m=TOOL_SPHERE_RADIUS,
+        tolerance=TOLERANCE,
+        tissue_hints=rows,
+        chosen_tissue_hint=chosen,
+        default_tool_hint=base.tool_resolution_hint,
+        tool_hints=tool_rows,
+    )
     print(f"tissue sphere R = {surface.radius} m, tool r = {TOOL_SPHERE_RADIUS} m, depth {depth} m")
     print(f"{'hint [m]':>9} {'E [Pa]':>11} {'F/F_finest-1':>13} {'polygons':>9} {'us/step':>9}")
     for r in rows:
-        print(f"{r['hint']:9.4f} {r['modulus']:11.4g} {r['relative_to_finest']:+13.4f} "
-              f"{r['contact_polygons']:9d} {1e6 * r['time_per_step_s']:9.1f}")
+        print(
+            f"{r['hint']:9.4f} {r['modulus']:11.4g} {r['relative_to_finest']:+13.4f} "
+            f"{r['contact_polygons']:9d} {1e6 * r['time_per_step_s']:9.1f}"
+        )
     print(f"chosen tissue_resolution_hint = {chosen} m (coarsest within {TOLERANCE:.0%})")
     print(f"{'tool hint':>9} {'E [Pa]':>11} {'F/F_finest-1':>13} {'polygons':>9} {'us/step':>9}")
     for r in tool_rows:
-        print(f"{r['tool_hint']:9.4f} {r['modulus']:11.4g} {r['relative_to_finest']:+13.4f} "
-              f"{r['contact_polygons']:9d} {1e6 * r['time_per_step_s']:9.1f}")
+        print(
+            f"{r['tool_hint']:9.4f} {r['modulus']:11.4g} {r['relative_to_finest']:+13.4f} "
+            f"{r['contact_polygons']:9d} {1e6 * r['time_per_step_s']:9.1f}"
+        )
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(report, indent=2) + "\n")
     return report

@@ -22,14 +22,21 @@ import time
 
 from benchmarks._timing import best_wall, in_fresh_process, speed_figures, write_results
 
-CASES = (("mango-carry", "pneumatic"), ("mango-carry", "ideal"), ("mango-carry-3", "pneumatic"),
-         ("mango-carry-3", "ideal"))
+CASES = (
+    ("mango-carry", "pneumatic"),
+    ("mango-carry", "ideal"),
+    ("mango-carry-3", "pneumatic"),
+    ("mango-carry-3", "ideal"),
+)
 
 
 def _measure(name: str, kind: str, repeats: int, overrides: dict) -> dict:
-    from diagrams.mango_carry import MakeBareMangoDiagram, MakeMangoCarryDiagram, PlanMangoCarry
-
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.mango_carry import (
+        MakeBareMangoDiagram,
+        MakeMangoCarryDiagram,
+        PlanMangoCarry,
+    )
 
     scenario = get_scenario(name).load({"drive.kind": kind, **overrides})
     duration = scenario.sim_duration
@@ -54,11 +61,15 @@ def _measure(name: str, kind: str, repeats: int, overrides: dict) -> dict:
     build = time.perf_counter() - start
     full_wall, bare_wall = best_wall(full, duration, repeats), best_wall(bare, duration, repeats)
     return {
-        "scenario": name, "drive": kind, "robots": scenario.num_robots,
+        "scenario": name,
+        "drive": kind,
+        "robots": scenario.num_robots,
         "time_step_s": scenario.time_step,
         "log_period_s": scenario.log_period,
-        "plan_s": min(plans), "plan_samples": int(round(duration / 0.01)) + 1,
-        "build_s": build, **speed_figures(duration, full_wall, bare_wall),
+        "plan_s": min(plans),
+        "plan_samples": int(round(duration / 0.01)) + 1,
+        "build_s": build,
+        **speed_figures(duration, full_wall, bare_wall),
     }
 
 
@@ -72,11 +83,13 @@ def main() -> None:
     for name, kind in CASES:
         row = in_fresh_process(_measure, name, kind, args.repeats, overrides)
         rows.append(row)
-        print(f"{name:14s} {kind:9s} full {row['full_real_time_factor']:5.2f}x real time "
-              f"({row['full_wall_s']:.2f} s for {row['simulated_s']:.2f} s), bare "
-              f"{row['bare_real_time_factor']:5.2f}x, full/bare {row['full_over_bare']:.3f}, "
-              f"plan + IK {row['plan_s'] * 1e3:.1f} ms ({row['plan_samples']} samples), "
-              f"build {row['build_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB")
+        print(
+            f"{name:14s} {kind:9s} full {row['full_real_time_factor']:5.2f}x real time "
+            f"({row['full_wall_s']:.2f} s for {row['simulated_s']:.2f} s), bare "
+            f"{row['bare_real_time_factor']:5.2f}x, full/bare {row['full_over_bare']:.3f}, "
+            f"plan + IK {row['plan_s'] * 1e3:.1f} ms ({row['plan_samples']} samples), "
+            f"build {row['build_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB"
+        )
     write_results("bench_mango.json", {"machine": platform.platform(), "runs": rows})
 
 

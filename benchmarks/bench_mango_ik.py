@@ -55,8 +55,9 @@ def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=5001, help="points per robot")
     parser.add_argument("--repeats", type=int, default=20)
-    parser.add_argument("--output", type=Path,
-                        default=REPO / "benchmarks" / "results" / "bench_mango_ik.json")
+    parser.add_argument(
+        "--output", type=Path, default=REPO / "benchmarks" / "results" / "bench_mango_ik.json"
+    )
     args = parser.parse_args(argv)
     robots = paths(args.samples)
 
@@ -88,7 +89,7 @@ def main(argv: list[str] | None = None) -> dict:
         "samples_per_robot": args.samples,
         "repeats": args.repeats,
         "path": "Appendix 1 cubic, t in [0, 5] s (robot 1, elbow +1) and its mirror y -> -y "
-                "(robot 2, elbow -1), yaw = 0.1 sin t",
+        "(robot 2, elbow -1), yaw = 0.1 sin t",
         "python": platform.python_version(),
         "numpy": np.__version__,
         "machine": platform.machine(),
@@ -98,8 +99,10 @@ def main(argv: list[str] | None = None) -> dict:
         if key.endswith("_ms"):
             print(f"{key:40s} {value:9.3f} ms")
     print(f"{'points_per_s':40s} {results['points_per_s']:12,.0f}")
-    print(f"IK + actuator space uses {results['ik_share_of_budget']:.1%} of the "
-          f"{BUDGET_MS:g} ms planner + IK budget")
+    print(
+        f"IK + actuator space uses {results['ik_share_of_budget']:.1%} of the "
+        f"{BUDGET_MS:g} ms planner + IK budget"
+    )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(results, indent=2) + "\n")
     print(f"wrote {args.output}")

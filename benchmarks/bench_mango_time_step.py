@@ -55,24 +55,37 @@ MOVES = (("mango-carry", {}), ("mango-carry-3", {}), ("mango-carry", {"path.dura
 
 
 def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, dict]:
-    from diagrams import get_scenario
-    from diagrams.mango_carry import PlanMangoCarry, SimulateMangoCarry
-    from studies.mango_carry import case_metrics
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.mango_carry import PlanMangoCarry, SimulateMangoCarry
+    from workbench.studies.mango_carry import case_metrics
 
     h, substeps, control_period = step
-    scenario = get_scenario(name).load({
-        "time_step": h, "drive.substeps": substeps, "drive.control_period": control_period,
-        "drive.kind": "pneumatic", "log_period": COMPARE_LOG_PERIOD, **overrides})
+    scenario = get_scenario(name).load(
+        {
+            "time_step": h,
+            "drive.substeps": substeps,
+            "drive.control_period": control_period,
+            "drive.kind": "pneumatic",
+            "log_period": COMPARE_LOG_PERIOD,
+            **overrides,
+        }
+    )
     walls = []
     for _ in range(repeats):
         run, _ = SimulateMangoCarry(scenario, progress=False)
         walls.append(run.wall_time)
     metrics = case_metrics(run, scenario, PlanMangoCarry(scenario))
-    peaks = {key: {"peak_N": v["peak"]["value"], "start_peak_N": v["start_peak"]["value"]}
-             for key, v in metrics["grasp_forces_N"].items() if "_S_" in key}
+    peaks = {
+        key: {"peak_N": v["peak"]["value"], "start_peak_N": v["start_peak"]["value"]}
+        for key, v in metrics["grasp_forces_N"].items()
+        if "_S_" in key
+    }
     row = {
-        "time_step_s": h, "substeps": substeps, "control_period_s": control_period,
-        "simulated_s": float(run.t[-1]), "wall_s_best": min(walls),
+        "time_step_s": h,
+        "substeps": substeps,
+        "control_period_s": control_period,
+        "simulated_s": float(run.t[-1]),
+        "wall_s_best": min(walls),
         "real_time_factor": float(run.t[-1] / min(walls)),
         "max_position_error_m": metrics["tracking"]["max_position_error_m"],
         "max_yaw_error_rad": metrics["tracking"]["max_yaw_error_rad"],
@@ -92,8 +105,8 @@ def _explicit_friction(name: str, steps) -> dict:
     from pydrake.multibody.tree import JacobianWrtVariable
     from pydrake.systems.framework import DiagramBuilder
 
-    from diagrams import get_scenario
-    from diagrams.mango_carry import AddMangoStation
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.mango_carry import AddMangoStation
     from workbench.kinematics import mango
 
     scenario = get_scenario(name).load({})
@@ -108,12 +121,20 @@ def _explicit_friction(name: str, steps) -> dict:
             plant.SetPositions(context, robot.model_instance, plan.theta[i, k])
         plant.SetFreeBodyPose(context, scene.box_body, plan.X_SG[k])
         M_inv = np.linalg.inv(plant.CalcMassMatrix(context))
-        rows = [plant.CalcJacobianTranslationalVelocity(
-                    context, JacobianWrtVariable.kV, g.sensor_body.body_frame(), np.zeros(3),
-                    world, world)
-                - plant.CalcJacobianTranslationalVelocity(
-                    context, JacobianWrtVariable.kV, g.box_body.body_frame(), g.p_GQ, world,
-                    world) for g in scene.grasps]
+        rows = [
+            plant.CalcJacobianTranslationalVelocity(
+                context,
+                JacobianWrtVariable.kV,
+                g.sensor_body.body_frame(),
+                np.zeros(3),
+                world,
+                world,
+            )
+            - plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kV, g.box_body.body_frame(), g.p_GQ, world, world
+            )
+            for g in scene.grasps
+        ]
         rows.append(np.eye(plant.num_velocities())[[v_box, v_box + 1, v_box + 5]])
         G = np.vstack(rows)
         M_c = M_inv - M_inv @ G.T @ np.linalg.pinv(G @ M_inv @ G.T) @ G @ M_inv
@@ -122,22 +143,28 @@ def _explicit_friction(name: str, steps) -> dict:
             for j in range(2):
                 v = robot.joints[j].velocity_start()
                 least["free"] = min(least["free"], 1.0 / (arms[j] ** 2 * M_inv[v, v]))
-                least["closed_chain"] = min(least["closed_chain"],
-                                            1.0 / (arms[j] ** 2 * M_c[v, v]))
+                least["closed_chain"] = min(least["closed_chain"], 1.0 / (arms[j] ** 2 * M_c[v, v]))
     cylinder = scenario.drive.pneumatic.cylinder
-    slope = cylinder.coulomb_friction / cylinder.friction_velocity_scale \
-        + cylinder.viscous_friction
-    return {"friction_slope_N_s_per_m": slope,
-            "least_rod_mass_kg": least,
-            "h_c_over_m": {f"{h * 1e3:g} ms": {key: h * slope / m for key, m in least.items()}
-                           for h in steps}}
+    slope = cylinder.coulomb_friction / cylinder.friction_velocity_scale + cylinder.viscous_friction
+    return {
+        "friction_slope_N_s_per_m": slope,
+        "least_rod_mass_kg": least,
+        "h_c_over_m": {
+            f"{h * 1e3:g} ms": {key: h * slope / m for key, m in least.items()} for h in steps
+        },
+    }
 
 
 def _against(row: dict, series: dict, ref_row: dict, ref_series: dict) -> dict:
     """The row's deviations from the reference."""
     t = ref_series["t"]
-    f = np.stack([[np.interp(t, series["t"], series["f"][i, :, k]) for k in range(2)]
-                  for i in range(series["f"].shape[0])], axis=0).transpose(0, 2, 1)
+    f = np.stack(
+        [
+            [np.interp(t, series["t"], series["f"][i, :, k]) for k in range(2)]
+            for i in range(series["f"].shape[0])
+        ],
+        axis=0,
+    ).transpose(0, 2, 1)
     scale = np.abs(ref_series["f"]).max()
     late = t > START_EDGE
     deviation = np.abs(f - ref_series["f"])
@@ -166,39 +193,57 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     overrides = {"path.duration": 2.5, "settle_time": 0.2} if args.quick else {}
     load = os.getloadavg()[0]
-    report = {"machine": platform.platform(), "cpus": os.cpu_count(),
-              "load_average_1min_at_start": load, "quick": args.quick,
-              "reference": dict(zip(("time_step_s", "substeps", "control_period_s"), REFERENCE)),
-              "compare_log_period_s": COMPARE_LOG_PERIOD, "start_edge_s": START_EDGE,
-              "target_real_time": TARGET_REAL_TIME, "scenarios": {}}
+    report = {
+        "machine": platform.platform(),
+        "cpus": os.cpu_count(),
+        "load_average_1min_at_start": load,
+        "quick": args.quick,
+        "reference": dict(zip(("time_step_s", "substeps", "control_period_s"), REFERENCE)),
+        "compare_log_period_s": COMPARE_LOG_PERIOD,
+        "start_edge_s": START_EDGE,
+        "target_real_time": TARGET_REAL_TIME,
+        "scenarios": {},
+    }
     steps = sorted({step[0] for step in CANDIDATES})
     report["explicit_friction"] = friction = _explicit_friction("mango-carry", steps)
-    print("seal friction as an explicit damper, h·c/m (least rod mass "
-          + ", ".join(f"{k} {m:.1f} kg" for k, m in friction["least_rod_mass_kg"].items())
-          + "): " + "; ".join(f"{h}: " + ", ".join(f"{k} {x:.2f}" for k, x in v.items())
-                              for h, v in friction["h_c_over_m"].items()), flush=True)
-    for name, move in (MOVES[:2] if args.quick else MOVES):
+    print(
+        "seal friction as an explicit damper, h·c/m (least rod mass "
+        + ", ".join(f"{k} {m:.1f} kg" for k, m in friction["least_rod_mass_kg"].items())
+        + "): "
+        + "; ".join(
+            f"{h}: " + ", ".join(f"{k} {x:.2f}" for k, x in v.items())
+            for h, v in friction["h_c_over_m"].items()
+        ),
+        flush=True,
+    )
+    for name, move in MOVES[:2] if args.quick else MOVES:
         label = name + (f" ({move['path.duration']:g} s move)" if move else "")
         move = {**move, **overrides}
         start = time.perf_counter()
         ref_row, ref_series = _run(name, REFERENCE, 1, move)
         rows = [ref_row]
-        print(f"{label:24s} reference h = {REFERENCE[0] * 1e3:.2f} ms: "
-              f"{ref_row['real_time_factor']:.2f}x real time "
-              f"({time.perf_counter() - start:.0f} s)", flush=True)
+        print(
+            f"{label:24s} reference h = {REFERENCE[0] * 1e3:.2f} ms: "
+            f"{ref_row['real_time_factor']:.2f}x real time "
+            f"({time.perf_counter() - start:.0f} s)",
+            flush=True,
+        )
         for step in CANDIDATES:
             row, series = _run(name, step, args.repeats, move)
             row["against_reference"] = dev = _against(row, series, ref_row, ref_series)
             rows.append(row)
-            print(f"{label:24s} h = {step[0] * 1e3:.1f} ms x{step[1]}, T_c = "
-                  f"{step[2] * 1e3:.0f} ms: {row['real_time_factor']:5.2f}x real time; against "
-                  f"the reference: grasp forces within {dev['max_force_deviation_N']:.3f} N "
-                  f"({100 * dev['max_force_deviation_rel']:.1f} % of the largest; "
-                  f"{dev['max_force_deviation_after_start_N']:.3f} N after "
-                  f"{START_EDGE:g} s), peaks {dev['max_peak_deviation_N']:.3f} N, start peaks "
-                  f"{dev['max_start_peak_deviation_N']:.4f} N, box error "
-                  f"{1e3 * row['max_position_error_m']:.3f} mm (ref. "
-                  f"{1e3 * ref_row['max_position_error_m']:.3f})", flush=True)
+            print(
+                f"{label:24s} h = {step[0] * 1e3:.1f} ms x{step[1]}, T_c = "
+                f"{step[2] * 1e3:.0f} ms: {row['real_time_factor']:5.2f}x real time; against "
+                f"the reference: grasp forces within {dev['max_force_deviation_N']:.3f} N "
+                f"({100 * dev['max_force_deviation_rel']:.1f} % of the largest; "
+                f"{dev['max_force_deviation_after_start_N']:.3f} N after "
+                f"{START_EDGE:g} s), peaks {dev['max_peak_deviation_N']:.3f} N, start peaks "
+                f"{dev['max_start_peak_deviation_N']:.4f} N, box error "
+                f"{1e3 * row['max_position_error_m']:.3f} mm (ref. "
+                f"{1e3 * ref_row['max_position_error_m']:.3f})",
+                flush=True,
+            )
         report["scenarios"][label] = rows
     write_results("mango_time_step.json", report)
     return report

@@ -27,8 +27,8 @@ SCENARIOS = ("puma-sphere-position", "puma-sphere-force")
 
 
 def _measure(scenario_name: str, model: str, repeats: int, overrides: dict) -> dict:
-    from diagrams import get_scenario
-    from diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassageDiagram
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassageDiagram
 
     entry = get_scenario(scenario_name)
     scenario = entry.load({"contact.model": model, **overrides})

@@ -28,7 +28,7 @@ TARGET_REAL_TIME = 5.0
 
 
 def _run(name: str, time_step: float, repeats: int) -> dict:
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
     from workbench.force_metrics import force_tracking
 
     entry = get_scenario(name)
@@ -66,11 +66,16 @@ def main(argv: list[str] | None = None) -> dict:
         for h in args.steps:
             start = time.perf_counter()
             rows[name][str(h)] = r = _run(name, h, args.repeats)
-            print(f"{name:22s} h = {h * 1e3:4.1f} ms: {r['real_time_factor']:5.2f}x real time"
-                  + (f", max|e_f|/f_d = {r['max_rel_error']:.4f}, rms {r['rms_rel_error']:.4f}"
-                     if "max_rel_error" in r else
-                     f", mean F_n = {r['mean_normal_force_N']:.3f} N")
-                  + f" ({time.perf_counter() - start:.0f} s)", flush=True)
+            print(
+                f"{name:22s} h = {h * 1e3:4.1f} ms: {r['real_time_factor']:5.2f}x real time"
+                + (
+                    f", max|e_f|/f_d = {r['max_rel_error']:.4f}, rms {r['rms_rel_error']:.4f}"
+                    if "max_rel_error" in r
+                    else f", mean F_n = {r['mean_normal_force_N']:.3f} N"
+                )
+                + f" ({time.perf_counter() - start:.0f} s)",
+                flush=True,
+            )
     force = rows["puma-sphere-force"]
     best = max(force.values(), key=lambda r: r["real_time_factor"])
     report = {

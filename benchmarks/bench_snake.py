@@ -34,8 +34,8 @@ def _best(function, repeats: int) -> float:
 
 
 def _planning(repeats: int) -> dict:
-    from diagrams import get_scenario
-    from diagrams.snake_tunnel import _load_tunnel, _plan_geometry
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.snake_tunnel import _load_tunnel, _plan_geometry
     from workbench.planning.tangent_arc import plan_path
     from workbench.planning.tunnel import load_tunnel
 
@@ -71,8 +71,8 @@ def _ik(repeats: int, samples: int = 5000) -> dict:
 
 
 def _diagram(name: str, repeats: int, overrides: dict) -> dict:
-    from diagrams import get_scenario
-    from diagrams.snake_tunnel import MakeBareSnakeDiagram, MakeSnakeTunnelDiagram
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.snake_tunnel import MakeBareSnakeDiagram, MakeSnakeTunnelDiagram
 
     scenario = get_scenario(name).load(overrides)
     duration = scenario.sim_duration
@@ -122,8 +122,10 @@ def main() -> None:
         f"{row['bare_real_time_factor']:.2f}x, full/bare {row['full_over_bare']:.3f}, "
         f"build {row['build_and_plan_s']:.2f} s, peak RSS {row['peak_rss_MiB']:.0f} MiB"
     )
-    write_results("bench_snake.json",
-                  {"machine": platform.platform(), "planning": planning, "ik": ik, "diagram": row})
+    write_results(
+        "bench_snake.json",
+        {"machine": platform.platform(), "planning": planning, "ik": ik, "diagram": row},
+    )
 
 
 if __name__ == "__main__":

@@ -68,7 +68,7 @@ def puma_case(params: dict) -> dict:
     scale with c·h; `fn_over_ch` is recorded to show each case really simulated contact
     (it is not 1: tracking error and the damping term k·ẋ_n add to c·h).
     """
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     cpu0, wall0 = time.process_time(), time.perf_counter()
     entry = get_scenario(SCENARIO)
@@ -90,7 +90,8 @@ def puma_case(params: dict) -> dict:
     }
     if traverse.any():
         metrics["fn_over_ch"] = metrics["fn_traverse_mean_N"] / (
-            scenario.contact.stiffness * scenario.path.depth)
+            scenario.contact.stiffness * scenario.path.depth
+        )
     return metrics
 
 
@@ -161,8 +162,13 @@ def _speed(fn, repeats: int, quick: bool, model: str = "kelvin_voigt") -> dict:
     def cluster_run():
         """Dask on a cluster started first: (start-up s, sweep s, result)."""
         start = time.perf_counter()
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                          dashboard_address=None, silence_logs=logging.CRITICAL) as cluster:
+        with LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.CRITICAL,
+        ) as cluster:
             with Client(cluster) as client:
                 client.wait_for_workers(2)
                 startup = time.perf_counter() - start
@@ -180,8 +186,12 @@ def _speed(fn, repeats: int, quick: bool, model: str = "kelvin_voigt") -> dict:
     ceilings: list[float] = []
     loads: list[float] = []
     results = {}
-    _sweep(fn, Grid({"path.depth": DEPTHS[:2]}), fixed={**fixed, "duration": 0.05},
-           executor="process:2")  # warm-up: pydrake's libraries into the page cache
+    _sweep(
+        fn,
+        Grid({"path.depth": DEPTHS[:2]}),
+        fixed={**fixed, "duration": 0.05},
+        executor="process:2",
+    )  # warm-up: pydrake's libraries into the page cache
     ratios: list[dict] = []
     for _ in range(repeats):
         loads.append(os.getloadavg()[0])
@@ -195,18 +205,22 @@ def _speed(fn, repeats: int, quick: bool, model: str = "kelvin_voigt") -> dict:
         for name in walls:
             shares[name].append(float(np.mean(results[name].metric("cpu_share"))))
         ceilings.append(min(before, cpu_ceiling()))  # before and after the repeat
-        ratios.append({
-            "speed_up_2_over_1": walls["process:1"][-1] / walls["process:2"][-1],
-            "dask_local_over_process_2": walls["dask local:2"][-1] / walls["process:2"][-1],
-            "dask_started_over_process_2":
-                walls["dask tcp:2 (started)"][-1] / walls["process:2"][-1],
-            "cpu_ceiling": ceilings[-1],
-            "quiet": ceilings[-1] >= QUIET_CEILING,
-        })
+        ratios.append(
+            {
+                "speed_up_2_over_1": walls["process:1"][-1] / walls["process:2"][-1],
+                "dask_local_over_process_2": walls["dask local:2"][-1] / walls["process:2"][-1],
+                "dask_started_over_process_2": walls["dask tcp:2 (started)"][-1]
+                / walls["process:2"][-1],
+                "cpu_ceiling": ceilings[-1],
+                "quiet": ceilings[-1] >= QUIET_CEILING,
+            }
+        )
 
     reference = results["process:1"].metric("fn_traverse_mean_N")
-    same = {name: bool(np.array_equal(r.metric("fn_traverse_mean_N"), reference))
-            for name, r in results.items()}
+    same = {
+        name: bool(np.array_equal(r.metric("fn_traverse_mean_N"), reference))
+        for name, r in results.items()
+    }
     best = {name: min(w) for name, w in walls.items()}
     case_s = results["process:1"].metric("sim_wall_s")
     busy = float(sum(r.wall_time_s for r in results["process:1"]))
@@ -216,9 +230,11 @@ def _speed(fn, repeats: int, quick: bool, model: str = "kelvin_voigt") -> dict:
     if quiet:
         speed_up = max(r["speed_up_2_over_1"] for r in quiet)
         dask_ratio = min(quiet, key=lambda r: abs(r["dask_local_over_process_2"] - 1))[
-            "dask_local_over_process_2"]
+            "dask_local_over_process_2"
+        ]
         dask_started_ratio = min(quiet, key=lambda r: abs(r["dask_started_over_process_2"] - 1))[
-            "dask_started_over_process_2"]
+            "dask_started_over_process_2"
+        ]
     else:
         speed_up = best["process:1"] / best["process:2"]
         dask_ratio = best["dask local:2"] / best["process:2"]
@@ -276,8 +292,11 @@ def _memory(fn, n: int) -> dict:
         per_worker = {}
         for pid in dict.fromkeys(pids):
             mine = hwm[[p == pid for p in pids]]
-            per_worker[str(pid)] = {"cases": int(len(mine)), "first_MiB": float(mine[0]),
-                                    "last_MiB": float(mine[-1])}
+            per_worker[str(pid)] = {
+                "cases": int(len(mine)),
+                "first_MiB": float(mine[0]),
+                "last_MiB": float(mine[-1]),
+            }
         out[name] = {
             "cases": n,
             "wall_s": elapsed,
@@ -288,9 +307,14 @@ def _memory(fn, n: int) -> dict:
             "peak_second_half_MiB": last,
             "growth_MiB": last - first,
             "growth_fraction": (last - first) / first,
-            "growth_per_case_in_one_worker_MiB": float(np.median(
-                [(w["last_MiB"] - w["first_MiB"]) / max(w["cases"] - 1, 1)
-                 for w in per_worker.values()])),
+            "growth_per_case_in_one_worker_MiB": float(
+                np.median(
+                    [
+                        (w["last_MiB"] - w["first_MiB"]) / max(w["cases"] - 1, 1)
+                        for w in per_worker.values()
+                    ]
+                )
+            ),
             "peak_met": float(np.max(rss)) <= PEAK_LIMIT_MIB,
             "flat_met": (last - first) / first <= FLAT_TOLERANCE,
             "ru_maxrss_MiB_by_case": [round(float(x), 1) for x in rss],
@@ -302,12 +326,18 @@ def _memory(fn, n: int) -> dict:
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=2, help="speed runs per executor")
-    parser.add_argument("--quick", action="store_true",
-                        help="1 s traverse and 40 memory cases (a smoke run, not the figures)")
-    parser.add_argument("--contact-model", default="kelvin_voigt",
-                        choices=["kelvin_voigt", "hydroelastic"],
-                        help="the speed grid's contact model: Kelvin-Voigt cases last ~0.5 s "
-                             "each (fixed per-sweep costs show), hydroelastic ~7 s (study-sized)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="1 s traverse and 40 memory cases (a smoke run, not the figures)",
+    )
+    parser.add_argument(
+        "--contact-model",
+        default="kelvin_voigt",
+        choices=["kelvin_voigt", "hydroelastic"],
+        help="the speed grid's contact model: Kelvin-Voigt cases last ~0.5 s "
+        "each (fixed per-sweep costs show), hydroelastic ~7 s (study-sized)",
+    )
     args = parser.parse_args(argv)
     # Workers import the case function by module name; as `python -m` this file is
     # __main__, which a Dask worker's child process cannot import, so use the module's name.
@@ -337,41 +367,56 @@ def main(argv: list[str] | None = None) -> dict:
 def _print(report: dict) -> None:
     s = report["speed"]
     yes = {True: "met", False: "NOT met"}
-    print(f"speed: {s['cases']} cases of {s['simulated_s_per_case']:.2f} s simulated, "
-          f"case wall {s['case_wall_s']['min']:.2f}–{s['case_wall_s']['max']:.2f} s, "
-          f"F_n/(c·h) {s['fn_traverse_over_ch']['min']:.3f}–"
-          f"{s['fn_traverse_over_ch']['max']:.3f}")
+    print(
+        f"speed: {s['cases']} cases of {s['simulated_s_per_case']:.2f} s simulated, "
+        f"case wall {s['case_wall_s']['min']:.2f}–{s['case_wall_s']['max']:.2f} s, "
+        f"F_n/(c·h) {s['fn_traverse_over_ch']['min']:.3f}–"
+        f"{s['fn_traverse_over_ch']['max']:.3f}"
+    )
     for name, wall in s["wall_s_best"].items():
-        print(f"  {name:22s} best {wall:6.2f} s  (all: "
-              + ", ".join(f"{w:.2f}" for w in s["wall_s_all_repeats"][name]) + ")")
+        print(
+            f"  {name:22s} best {wall:6.2f} s  (all: "
+            + ", ".join(f"{w:.2f}" for w in s["wall_s_all_repeats"][name])
+            + ")"
+        )
     print(f"  judged on {s['judged_on']}")
-    print(f"  speed-up 2 over 1 workers: {s['speed_up_2_over_1']:.3f}× "
-          f"(target ≥ {SPEED_UP_TARGET}: {yes[s['speed_up_met']]}); pool efficiency "
-          f"{s['pool_efficiency_2_workers']:.3f}")
-    print(f"  dask local:2 / process:2 = {s['dask_local_over_process_2']:.3f} "
-          f"(±{DASK_TOLERANCE:.0%}: {yes[s['dask_local_met']]}), cluster start-up excluded "
-          f"{s['dask_started_over_process_2']:.3f} ({yes[s['dask_started_met']]}); "
-          f"cluster start-up " + ", ".join(f"{x:.2f}" for x in s["dask_cluster_startup_s"])
-          + " s")
+    print(
+        f"  speed-up 2 over 1 workers: {s['speed_up_2_over_1']:.3f}× "
+        f"(target ≥ {SPEED_UP_TARGET}: {yes[s['speed_up_met']]}); pool efficiency "
+        f"{s['pool_efficiency_2_workers']:.3f}"
+    )
+    print(
+        f"  dask local:2 / process:2 = {s['dask_local_over_process_2']:.3f} "
+        f"(±{DASK_TOLERANCE:.0%}: {yes[s['dask_local_met']]}), cluster start-up excluded "
+        f"{s['dask_started_over_process_2']:.3f} ({yes[s['dask_started_met']]}); "
+        f"cluster start-up " + ", ".join(f"{x:.2f}" for x in s["dask_cluster_startup_s"]) + " s"
+    )
     print(f"  metrics identical to process:1: {s['metrics_identical_to_process_1']}")
-    print("  machine, each repeat: load avg " + ", ".join(
-        f"{x:.2f}" for x in s["load_average_1min_before_each_repeat"]) + "; CPU ceiling 2/1 "
-        + ", ".join(f"{x:.2f}" for x in s["cpu_ceiling_2_over_1_each_repeat"]))
+    print(
+        "  machine, each repeat: load avg "
+        + ", ".join(f"{x:.2f}" for x in s["load_average_1min_before_each_repeat"])
+        + "; CPU ceiling 2/1 "
+        + ", ".join(f"{x:.2f}" for x in s["cpu_ceiling_2_over_1_each_repeat"])
+    )
     for name, share in s["mean_case_cpu_share_each_repeat"].items():
         print(f"  mean case CPU share {name:22s} " + ", ".join(f"{x:.2f}" for x in share))
     for i, r in enumerate(s["ratios_each_repeat"]):
         state = "quiet" if r["quiet"] else "loaded"
-        print(f"  repeat {i}: ceiling {r['cpu_ceiling']:.2f} ({state})"
-              f", 2/1 speed-up {r['speed_up_2_over_1']:.3f}, dask local/pool "
-              f"{r['dask_local_over_process_2']:.3f}, dask started/pool "
-              f"{r['dask_started_over_process_2']:.3f}")
+        print(
+            f"  repeat {i}: ceiling {r['cpu_ceiling']:.2f} ({state})"
+            f", 2/1 speed-up {r['speed_up_2_over_1']:.3f}, dask local/pool "
+            f"{r['dask_local_over_process_2']:.3f}, dask started/pool "
+            f"{r['dask_started_over_process_2']:.3f}"
+        )
     for name, m in report["memory"].items():
-        print(f"memory {name:27s}: {m['cases']} cases in {m['wall_s']:.1f} s on "
-              f"{m['worker_processes']} processes; peak ru_maxrss {m['peak_ru_maxrss_MiB']:.0f} "
-              f"MiB ({yes[m['peak_met']]} ≤ {PEAK_LIMIT_MIB:.0f}), VmHWM 1st/2nd half "
-              f"{m['peak_first_half_MiB']:.0f}/{m['peak_second_half_MiB']:.0f} MiB, growth "
-              f"{m['growth_fraction']:+.1%} (flat: {yes[m['flat_met']]}), "
-              f"{m['growth_per_case_in_one_worker_MiB']:.2f} MiB/case in one worker")
+        print(
+            f"memory {name:27s}: {m['cases']} cases in {m['wall_s']:.1f} s on "
+            f"{m['worker_processes']} processes; peak ru_maxrss {m['peak_ru_maxrss_MiB']:.0f} "
+            f"MiB ({yes[m['peak_met']]} ≤ {PEAK_LIMIT_MIB:.0f}), VmHWM 1st/2nd half "
+            f"{m['peak_first_half_MiB']:.0f}/{m['peak_second_half_MiB']:.0f} MiB, growth "
+            f"{m['growth_fraction']:+.1%} (flat: {yes[m['flat_met']]}), "
+            f"{m['growth_per_case_in_one_worker_MiB']:.2f} MiB/case in one worker"
+        )
 
 
 if __name__ == "__main__":

@@ -5,9 +5,9 @@ A scenario is a YAML file in `diagrams/scenarios/` read into its chapter's typed
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 from pydrake.common.yaml import yaml_load
 
@@ -53,8 +53,12 @@ class ScenarioEntry:
 
 
 def _puma_entries() -> list[ScenarioEntry]:
-    from diagrams.puma_massage import MakePumaMassageDiagram, PlanPumaPath, SimulatePumaMassage
-    from diagrams.puma_scenario import PumaScenario
+    from workbench.diagrams.puma_massage import (
+        MakePumaMassageDiagram,
+        PlanPumaPath,
+        SimulatePumaMassage,
+    )
+    from workbench.diagrams.puma_scenario import PumaScenario
 
     names = [
         "puma-sphere-position",
@@ -70,23 +74,33 @@ def _puma_entries() -> list[ScenarioEntry]:
 
 
 def _mango_entries() -> list[ScenarioEntry]:
-    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
-    from diagrams.mango_scenario import MangoScenario
+    from workbench.diagrams.mango_carry import (
+        MakeMangoCarryDiagram,
+        PlanMangoCarry,
+        SimulateMangoCarry,
+    )
+    from workbench.diagrams.mango_scenario import MangoScenario
 
     return [
-        ScenarioEntry(n, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
-                      PlanMangoCarry)
+        ScenarioEntry(
+            n, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
+        )
         for n in ("mango-carry", "mango-carry-3")
     ]
 
 
 def _snake_entries() -> list[ScenarioEntry]:
-    from diagrams.snake_scenario import SnakeScenario
-    from diagrams.snake_tunnel import MakeSnakeTunnelDiagram, PlanSnakePath, SimulateSnakeTunnel
+    from workbench.diagrams.snake_scenario import SnakeScenario
+    from workbench.diagrams.snake_tunnel import (
+        MakeSnakeTunnelDiagram,
+        PlanSnakePath,
+        SimulateSnakeTunnel,
+    )
 
     return [
-        ScenarioEntry(n, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel,
-                      PlanSnakePath)
+        ScenarioEntry(
+            n, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel, PlanSnakePath
+        )
         for n in ("snake-tunnel-lab", "snake-tunnel-um")
     ]
 

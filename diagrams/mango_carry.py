@@ -38,7 +38,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from diagrams.mango_scenario import MangoScenario
+from workbench.diagrams.mango_scenario import MangoScenario
 from workbench.errors import WorkbenchInputError, bad_value
 from workbench.grasp import AddMangoCarryScene, GraspForces, MangoCarryScene
 from workbench.kinematics import mango
@@ -91,7 +91,9 @@ def _layout(scenario: MangoScenario, body_path: BodyPath):
     if not scenario.robots:
         return appendix1_bases(body_path), appendix1_grasps()
     bases = [
-        RigidTransform(RotationMatrix.MakeZRotation(np.radians(r.base[2])), [r.base[0], r.base[1], 0.0])
+        RigidTransform(
+            RotationMatrix.MakeZRotation(np.radians(r.base[2])), [r.base[0], r.base[1], 0.0]
+        )
         for r in scenario.robots
     ]
     return bases, [np.asarray(r.grasp, dtype=float) for r in scenario.robots]
@@ -255,8 +257,9 @@ def AddMangoStation(
             S[3 + j, 4 * n + 4 * i + j] = 1.0
         select = builder.AddNamedSystem(f"{robot_name(i)}.desired_state", MatrixGain(S))
         builder.Connect(command.get_output_port(), select.get_input_port())
-        builder.Connect(select.get_output_port(),
-                        plant.get_desired_state_input_port(robot.model_instance))
+        builder.Connect(
+            select.get_output_port(), plant.get_desired_state_input_port(robot.model_instance)
+        )
 
     # Feedforward on the actuators: the rod's weight on d3 (and τ = F·dq/dθ when pneumatic;
     # the merged drive adds it to its own actuation output).
@@ -288,8 +291,9 @@ def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray)
     plant, scene, n = station.plant, station.scene, station.carry.num_robots
     if plant.has_sampled_output_ports():
         # The drive's update and its actuation must read the same state (mango_plant_config).
-        raise bad_value("plant.use_sampled_output_ports", True,
-                        "False under the merged pneumatic drive")
+        raise bad_value(
+            "plant.use_sampled_output_ports", True, "False under the merged pneumatic drive"
+        )
     drive = scenario.drive
     nq = plant.num_positions()
     q_index, v_index, u_index = [], [], []
@@ -298,12 +302,23 @@ def _AddPneumaticDrive(builder, scenario, station: MangoStation, u0: np.ndarray)
             q_index.append(robot.joints[j].position_start())
             v_index.append(nq + robot.joints[j].velocity_start())
             u_index.append(robot.actuators[j].input_start())
-    system = builder.AddNamedSystem("drive", PneumaticDrive(
-        drive.pneumatic, drive.stroke_gains, mango_mounts(n), time_step=scenario.time_step,
-        substeps=drive.substeps, control_period=drive.control_period,
-        state_size=nq + plant.num_velocities(),
-        position_indices=q_index, velocity_indices=v_index,
-        actuation_size=plant.num_actuators(), actuation_indices=u_index, actuation_offset=u0))
+    system = builder.AddNamedSystem(
+        "drive",
+        PneumaticDrive(
+            drive.pneumatic,
+            drive.stroke_gains,
+            mango_mounts(n),
+            time_step=scenario.time_step,
+            substeps=drive.substeps,
+            control_period=drive.control_period,
+            state_size=nq + plant.num_velocities(),
+            position_indices=q_index,
+            velocity_indices=v_index,
+            actuation_size=plant.num_actuators(),
+            actuation_indices=u_index,
+            actuation_offset=u0,
+        ),
+    )
     stroke_programme = builder.AddNamedSystem(
         "stroke_programme",
         TrajectorySource(_stroke_programme(station.carry), output_derivative_order=1),
@@ -321,12 +336,18 @@ def _AddComposedPneumaticDrive(builder, scenario, station: MangoStation, feedfor
     # The separate systems sample the controller at every plant step and hold the strokes
     # over the substeps: PneumaticDrive's timing only for one substep and T_c = h.
     if drive.substeps != 1:
-        raise bad_value("drive.substeps", drive.substeps,
-                        "1 for the composed drive (the merged PneumaticDrive takes any)")
+        raise bad_value(
+            "drive.substeps",
+            drive.substeps,
+            "1 for the composed drive (the merged PneumaticDrive takes any)",
+        )
     if abs(drive.control_period - scenario.time_step) > 1e-12:
-        raise bad_value("drive.control_period", drive.control_period,
-                        f"= time_step = {scenario.time_step} for the composed drive (the "
-                        "merged PneumaticDrive takes any whole multiple of its flow step)")
+        raise bad_value(
+            "drive.control_period",
+            drive.control_period,
+            f"= time_step = {scenario.time_step} for the composed drive (the "
+            "merged PneumaticDrive takes any whole multiple of its flow step)",
+        )
     # [θ1, θ2 of every robot; their rates] out of the plant's full state [q; v].
     nq = plant.num_positions()
     S = np.zeros((4 * n, nq + plant.num_velocities()))
@@ -360,17 +381,20 @@ def _AddComposedPneumaticDrive(builder, scenario, station: MangoStation, feedfor
     builder.Connect(plant.get_state_output_port(), joint_state.get_input_port())
     builder.Connect(joint_state.get_output_port(), linkage.GetInputPort("joint_state"))
     builder.Connect(linkage.GetOutputPort("stroke"), cylinders.GetInputPort("stroke"))
-    builder.Connect(linkage.GetOutputPort("stroke_velocity"),
-                    cylinders.GetInputPort("stroke_velocity"))
+    builder.Connect(
+        linkage.GetOutputPort("stroke_velocity"), cylinders.GetInputPort("stroke_velocity")
+    )
     builder.Connect(cylinders.GetOutputPort("force"), linkage.GetInputPort("cylinder_force"))
     builder.Connect(linkage.GetOutputPort("stroke"), estimated.get_input_port(0))
     builder.Connect(linkage.GetOutputPort("stroke_velocity"), estimated.get_input_port(1))
     builder.Connect(estimated.get_output_port(), controller.GetInputPort("estimated_state"))
     builder.Connect(stroke_programme.get_output_port(), controller.GetInputPort("desired_state"))
-    builder.Connect(cylinders.GetOutputPort("chamber_pressures"),
-                    controller.GetInputPort("chamber_pressures"))
-    builder.Connect(controller.GetOutputPort("valve_command"),
-                    cylinders.GetInputPort("valve_command"))
+    builder.Connect(
+        cylinders.GetOutputPort("chamber_pressures"), controller.GetInputPort("chamber_pressures")
+    )
+    builder.Connect(
+        controller.GetOutputPort("valve_command"), cylinders.GetInputPort("valve_command")
+    )
     builder.Connect(linkage.GetOutputPort("joint_torque"), torque.get_input_port())
     builder.Connect(torque.get_output_port(), actuation.get_input_port(0))
     builder.Connect(feedforward.get_output_port(), actuation.get_input_port(1))
@@ -446,10 +470,12 @@ def MakeMangoCarryDiagram(
     for name, logger in loggers.items():
         logger.set_name(f"log.{name}")
     for i, robot in enumerate(scene.robots):
-        builder.ExportOutput(plant.get_state_output_port(robot.model_instance),
-                             f"{robot_name(i)}.state")
-    builder.ExportOutput(plant.get_state_output_port(scene.box_body.model_instance()),
-                         "box.pose_state")
+        builder.ExportOutput(
+            plant.get_state_output_port(robot.model_instance), f"{robot_name(i)}.state"
+        )
+    builder.ExportOutput(
+        plant.get_state_output_port(scene.box_body.model_instance()), "box.pose_state"
+    )
     builder.ExportOutput(sensor.get_output_port(), "grasp.forces")
 
     handles = None
@@ -461,8 +487,9 @@ def MakeMangoCarryDiagram(
         meshcat.SetCameraPose(target + np.array([0.6, -1.2, 1.0]), target)
     diagram = builder.Build()
     where = "lifted" if scenario.path.lift > 0 else "on table"
-    diagram.set_name(f"mango_carry[{station.carry.num_robots} robots, {scenario.drive.kind}, "
-                     f"{where}]")
+    diagram.set_name(
+        f"mango_carry[{station.carry.num_robots} robots, {scenario.drive.kind}, {where}]"
+    )
     return MangoCarryDiagram(diagram, station, sensor, loggers, handles)
 
 
@@ -558,12 +585,12 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
     nq = plant.num_positions()
     box = scene.box_body
     qb, vb = box.floating_positions_start(), box.floating_velocities_start_in_v()
-    quat, p_box = x[:, qb:qb + 4], x[:, qb + 4:qb + 7]
+    quat, p_box = x[:, qb : qb + 4], x[:, qb + 4 : qb + 7]
     box_pose = np.column_stack([p_box, np.unwrap(_quaternion_yaw(quat))])
     X_plan = carry.body_path.sample(t)[0]
     planned = np.array([np.r_[X.translation(), _yaw(X.rotation().matrix())] for X in X_plan])
     planned[:, 3] = np.unwrap(planned[:, 3])
-    box_velocity = x[:, nq + vb:nq + vb + 6]
+    box_velocity = x[:, nq + vb : nq + vb + 6]
 
     theta = np.empty((n, m, 4))
     theta_dot = np.empty((n, m, 4))
@@ -573,11 +600,11 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
             theta_dot[i, :, j] = x[:, nq + joint.velocity_start()]
     traj = _joint_programme(carry)
     ref = np.array([traj.value(ti).ravel() for ti in t])  # (T, 8N)
-    theta_planned = np.stack([ref[:, 4 * i:4 * i + 4] for i in range(n)])
+    theta_planned = np.stack([ref[:, 4 * i : 4 * i + 4] for i in range(n)])
     strokes = mango.cylinder_strokes(theta[..., :2])
     stroke_speeds = mango.moment_arms(theta[..., :2]) * theta_dot[..., :2]
     strokes_planned = mango.cylinder_strokes(theta_planned[..., :2])
-    grasp = np.stack([f[:, 3 * i:3 * i + 3] for i in range(n)])
+    grasp = np.stack([f[:, 3 * i : 3 * i + 3] for i in range(n)])
 
     nan = np.full((n, m, 2), np.nan)
     pressures, flow, air, valve = np.full((n, m, 2, 2), np.nan), nan, nan.copy(), nan.copy()
@@ -585,19 +612,32 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
         _, signals = log("drive")
         k = 2 * n  # cylinders, cylinder index 2i + j
         p, w, c, u = np.split(signals[:m], np.cumsum([2 * k, k, 2 * k]), axis=1)
-        pressures = np.stack([np.stack([p[:, [2 * i + j, k + 2 * i + j]] for j in range(2)], 1)
-                              for i in range(n)])
-        flow = np.stack([w[:, 2 * i:2 * i + 2] for i in range(n)])
-        air = np.stack([c[:, 2 * i:2 * i + 2] for i in range(n)])
-        valve = np.stack([u[:, 2 * i:2 * i + 2] for i in range(n)])
+        pressures = np.stack(
+            [np.stack([p[:, [2 * i + j, k + 2 * i + j]] for j in range(2)], 1) for i in range(n)]
+        )
+        flow = np.stack([w[:, 2 * i : 2 * i + 2] for i in range(n)])
+        air = np.stack([c[:, 2 * i : 2 * i + 2] for i in range(n)])
+        valve = np.stack([u[:, 2 * i : 2 * i + 2] for i in range(n)])
     return MangoRun(
-        t=t, box_pose=box_pose, box_pose_planned=planned, box_velocity=box_velocity,
-        theta=theta, theta_dot=theta_dot, theta_planned=theta_planned, strokes=strokes,
-        stroke_speeds=stroke_speeds, strokes_planned=strokes_planned, grasp_forces=grasp,
-        chamber_pressures=pressures, supply_mass_flow=flow, air_mass_supplied=air,
-        valve_command=valve, robot_names=carry.plan.robot_names,
+        t=t,
+        box_pose=box_pose,
+        box_pose_planned=planned,
+        box_velocity=box_velocity,
+        theta=theta,
+        theta_dot=theta_dot,
+        theta_planned=theta_planned,
+        strokes=strokes,
+        stroke_speeds=stroke_speeds,
+        strokes_planned=strokes_planned,
+        grasp_forces=grasp,
+        chamber_pressures=pressures,
+        supply_mass_flow=flow,
+        air_mass_supplied=air,
+        valve_command=valve,
+        robot_names=carry.plan.robot_names,
         drive_kind="pneumatic" if station.pneumatic else "ideal",
-        box_mass=BOX_MASS, wall_time=wall_time,
+        box_mass=BOX_MASS,
+        wall_time=wall_time,
     )
 
 
@@ -615,8 +655,11 @@ def SimulateMangoCarry(
     start = time.perf_counter()
 
     simulator = RunDiagram(
-        built.diagram, scenario.sim_duration, context=built.CreateInitialContext(),
-        label=built.diagram.get_name(), progress=progress,
+        built.diagram,
+        scenario.sim_duration,
+        context=built.CreateInitialContext(),
+        label=built.diagram.get_name(),
+        progress=progress,
         recording=built.meshcat if record else None,
     )
     wall = time.perf_counter() - start

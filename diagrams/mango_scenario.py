@@ -6,20 +6,18 @@ fixed, both robots gripping it at the centres of two opposite side faces, robot 
 {S} and robot 2's turned by π about the path's midpoint (`workbench.planning.cooperative`).
 """
 
-
 import math
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
 from workbench.errors import bad_value
+from workbench.planning.cooperative import APPENDIX1_START_XY, APPENDIX1_TRAVEL
 from workbench.pneumatic_params import (
     PneumaticDriveParams,
     StrokeControllerGains,
     validate_gains,
 )
-from workbench.planning.cooperative import APPENDIX1_START_XY, APPENDIX1_TRAVEL
 from workbench.sampling import whole_steps
 
 DRIVE_KINDS = ("pneumatic", "ideal")
@@ -163,7 +161,7 @@ class MangoScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: Optional[float] = None
+    duration: float | None = None
     """Simulated time [s]; None = the move's end plus `settle_time`."""
     settle_time: float = 0.5
     """Time simulated after the move ends when `duration` is None [s]."""
@@ -197,14 +195,20 @@ class MangoScenario:
         if not (math.isfinite(self.time_step) and 0.0 < self.time_step <= 0.005):
             raise bad_value("time_step", self.time_step, "a step in (0, 0.005] s")
         if not (self.log_period <= 1.0 and whole_steps(self.log_period, self.time_step)):
-            raise bad_value("log_period", self.log_period,
-                            f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s "
-                            "(set the two together)")
+            raise bad_value(
+                "log_period",
+                self.log_period,
+                f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s "
+                "(set the two together)",
+            )
         if not math.isfinite(self.gravity) or self.gravity < 0:
             raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         if self.contact_approximation not in CONTACT_APPROXIMATIONS:
-            raise bad_value("contact_approximation", self.contact_approximation,
-                            f"one of {', '.join(CONTACT_APPROXIMATIONS)}")
+            raise bad_value(
+                "contact_approximation",
+                self.contact_approximation,
+                f"one of {', '.join(CONTACT_APPROXIMATIONS)}",
+            )
         self.path.validate()
         if len(self.robots) == 1:
             raise bad_value("robots", "1 robot", "at least two (or empty for Appendix 1's two)")
@@ -214,8 +218,11 @@ class MangoScenario:
         if self.drive.kind == "pneumatic":
             flow_step = self.time_step / self.drive.substeps
             if not whole_steps(self.drive.control_period, flow_step):
-                raise bad_value("drive.control_period", self.drive.control_period,
-                                f"a whole multiple of time_step/drive.substeps = {flow_step:g} s")
+                raise bad_value(
+                    "drive.control_period",
+                    self.drive.control_period,
+                    f"a whole multiple of time_step/drive.substeps = {flow_step:g} s",
+                )
 
     @property
     def move_end(self) -> float:

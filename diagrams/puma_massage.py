@@ -28,16 +28,21 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, Multibody
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     ConstantVectorSource,
-    Multiplexer,
+    LogVectorOutput,
     MatrixGain,
+    Multiplexer,
     TrajectorySource,
     VectorLogSink,
-    LogVectorOutput,
 )
 
-from diagrams.puma_scenario import PumaScenario
-from diagrams.puma_tool import AddBreathingBody, AddContactSensor, AddForceLoop, ConnectBreathing
 from workbench.contact.tissue import AddTissue, AddToolSphereContact
+from workbench.diagrams.puma_scenario import PumaScenario
+from workbench.diagrams.puma_tool import (
+    AddBreathingBody,
+    AddContactSensor,
+    AddForceLoop,
+    ConnectBreathing,
+)
 from workbench.planning.surface_paths import (
     PlanSurfacePath,
     SurfacePathPlan,
@@ -111,7 +116,11 @@ def AddPumaStation(builder: DiagramBuilder, scenario: PumaScenario) -> PumaStati
     )
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -scenario.gravity])
     puma = AddPuma(plant, X_WB=X_WB)
-    breathing = AddBreathingBody(plant, scenario, plan, surface) if scenario.breathing.amplitude > 0 else None
+    breathing = (
+        AddBreathingBody(plant, scenario, plan, surface)
+        if scenario.breathing.amplitude > 0
+        else None
+    )
     AddTissue(plant, surface, scenario.contact, body=breathing.child_body() if breathing else None)
     AddToolSphereContact(
         plant,
@@ -154,7 +163,9 @@ def AddPumaStation(builder: DiagramBuilder, scenario: PumaScenario) -> PumaStati
     builder.Connect(
         actuation.get_output_port(), plant.get_actuation_input_port(puma.model_instance)
     )
-    station = PumaStation(plant, scene_graph, puma, arm_actuators, surface, plan, programme, command)
+    station = PumaStation(
+        plant, scene_graph, puma, arm_actuators, surface, plan, programme, command
+    )
     if breathing is not None:
         station.tissue_body = breathing.child_body()
         ConnectBreathing(builder, scenario, plant, breathing)
@@ -238,14 +249,21 @@ def MakePumaMassageDiagram(
     if meshcat is not None:
         handles = AddMeshcatVisualization(builder, plant, scene_graph, meshcat)
         # The programmed tip path and a view of the arm over the work surface.
-        meshcat.SetLine("/plan/tip_path", np.asfortranarray(plan.p_WTip.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0))
+        meshcat.SetLine(
+            "/plan/tip_path", np.asfortranarray(plan.p_WTip.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0)
+        )
         target = plan.knots.mean(axis=0)
         meshcat.SetCameraPose(target + np.array([0.9, -1.3, 0.8]), target)
     diagram = builder.Build()
     mode = "position-force" if scenario.force_control.enabled else "position"
     diagram.set_name(f"puma_massage[{scenario.path.surface}, {scenario.contact.model}, {mode}]")
     return PumaMassageDiagram(
-        diagram=diagram, plant=plant, puma=puma, plan=plan, loggers=loggers, meshcat=handles,
+        diagram=diagram,
+        plant=plant,
+        puma=puma,
+        plan=plan,
+        loggers=loggers,
+        meshcat=handles,
         station=station,
     )
 

@@ -1,15 +1,12 @@
 """The typed scenario of chapter 1: a PUMA 560 with the massage tool on compliant tissue."""
 
-
 import math
 from dataclasses import dataclass, field
-from typing import Optional
 
 from workbench.contact.config import ContactConfig
 from workbench.errors import bad_value
 from workbench.planning.surface_paths import SurfacePathConfig
 from workbench.systems.drive import DriveConfig
-
 
 SWITCH_MODES = ("contact", "schedule")
 VELOCITY_SENSORS = ("tool", "relative")
@@ -39,7 +36,9 @@ class ToolJointConfig:
         if not (math.isfinite(self.preload) and self.preload > 0):
             raise bad_value("tool.preload", self.preload, "a finite force > 0 N")
         if not 0 <= self.standoff < self.stroke:
-            raise bad_value("tool.standoff", self.standoff, f"in [0, tool.stroke = {self.stroke}) m")
+            raise bad_value(
+                "tool.standoff", self.standoff, f"in [0, tool.stroke = {self.stroke}) m"
+            )
 
 
 @dataclass
@@ -61,9 +60,9 @@ class ForceControlConfig:
     k_pf: float = 2500.0
     """Force loop gain k_pf [1/s²]; the loop's natural frequency is √k_pf (eq. 13). The text
     found its gains numerically without printing them; see study puma-force-gains."""
-    k_vf: Optional[float] = None
+    k_vf: float | None = None
     """Force loop damping k_vf [1/s]; None = critical damping 2√k_pf."""
-    environment_stiffness: Optional[float] = None
+    environment_stiffness: float | None = None
     """k_p of (14) [N/m]; None = the contact model's c."""
     switch: str = "schedule"
     """When S, S′ switch to force mode: "schedule" or "contact" (first contact)."""
@@ -82,8 +81,9 @@ class ForceControlConfig:
 
     def validate(self) -> None:
         if not (math.isfinite(self.desired_force) and self.desired_force > 0):
-            raise bad_value("force_control.desired_force", self.desired_force,
-                            "a finite force > 0 N")
+            raise bad_value(
+                "force_control.desired_force", self.desired_force, "a finite force > 0 N"
+            )
         if not (math.isfinite(self.k_pf) and self.k_pf > 0):
             raise bad_value("force_control.k_pf", self.k_pf, "a gain > 0 1/s²")
         if self.k_vf is not None and not (math.isfinite(self.k_vf) and self.k_vf >= 0):
@@ -91,18 +91,27 @@ class ForceControlConfig:
         if self.environment_stiffness is not None and not (
             math.isfinite(self.environment_stiffness) and self.environment_stiffness > 0
         ):
-            raise bad_value("force_control.environment_stiffness", self.environment_stiffness,
-                            "a stiffness > 0 N/m (or null for contact.stiffness)")
+            raise bad_value(
+                "force_control.environment_stiffness",
+                self.environment_stiffness,
+                "a stiffness > 0 N/m (or null for contact.stiffness)",
+            )
         if self.switch not in SWITCH_MODES:
-            raise bad_value("force_control.switch", self.switch, f"one of {', '.join(SWITCH_MODES)}")
+            raise bad_value(
+                "force_control.switch", self.switch, f"one of {', '.join(SWITCH_MODES)}"
+            )
         if not (math.isfinite(self.switch_time) and self.switch_time >= 0):
             raise bad_value("force_control.switch_time", self.switch_time, "a finite time ≥ 0 s")
         if self.velocity_sensor not in VELOCITY_SENSORS:
-            raise bad_value("force_control.velocity_sensor", self.velocity_sensor,
-                            f"one of {', '.join(VELOCITY_SENSORS)}")
+            raise bad_value(
+                "force_control.velocity_sensor",
+                self.velocity_sensor,
+                f"one of {', '.join(VELOCITY_SENSORS)}",
+            )
         if not (math.isfinite(self.contact_threshold) and self.contact_threshold > 0):
-            raise bad_value("force_control.contact_threshold", self.contact_threshold,
-                            "a force > 0 N")
+            raise bad_value(
+                "force_control.contact_threshold", self.contact_threshold, "a force > 0 N"
+            )
 
 
 @dataclass
@@ -129,7 +138,7 @@ class PumaScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: Optional[float] = None
+    duration: float | None = None
     """Simulated time [s]; None = the path's own duration."""
     time_step: float = 0.001
     """Discrete step of the plant (SAP solver) [s]."""
@@ -153,12 +162,15 @@ class PumaScenario:
 
     def validate(self) -> None:
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise bad_value("duration", self.duration, "a finite time > 0 s (or null for the path's)")
+            raise bad_value(
+                "duration", self.duration, "a finite time > 0 s (or null for the path's)"
+            )
         if not self.time_step > 0 or self.time_step > 0.01:
             raise bad_value("time_step", self.time_step, "a step in (0, 0.01] s")
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
-            raise bad_value("log_period", self.log_period,
-                            f"a period in [time_step = {self.time_step}, 1] s")
+            raise bad_value(
+                "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
+            )
         if not math.isfinite(self.gravity) or self.gravity < 0:
             raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         if len(self.robot_base) != 3 or not all(math.isfinite(v) for v in self.robot_base):

@@ -27,13 +27,14 @@ def AddBreathingBody(plant, scenario, plan, surface):
     """A body for the tissue on a prismatic joint along the normal at the path's middle knot."""
     instance = plant.AddModelInstance("breathing")
     body = plant.AddRigidBody(
-        "tissue_body", instance,
+        "tissue_body",
+        instance,
         SpatialInertia(BREATHING_BODY_MASS, np.zeros(3), UnitInertia.SolidSphere(0.1)),
     )
     axis = surface_normal_function(surface)(plan.knots[len(plan.knots) // 2])
-    joint = plant.AddJoint(PrismaticJoint(
-        "breathing_joint", plant.world_frame(), body.body_frame(), axis
-    ))
+    joint = plant.AddJoint(
+        PrismaticJoint("breathing_joint", plant.world_frame(), body.body_frame(), axis)
+    )
     actuator = plant.AddJointActuator("breathing_actuator", joint)
     damping = 2.0 * np.sqrt(BREATHING_STIFFNESS * BREATHING_BODY_MASS)
     actuator.set_controller_gains(PdControllerGains(p=BREATHING_STIFFNESS, d=damping))
@@ -62,8 +63,9 @@ def AddForceLoop(builder, scenario, station, tool_actuation_input) -> None:
     mass = puma.tool_body.default_mass()
     law = builder.AddNamedSystem(
         "force_control_law",
-        ForceControlLaw(mass, fc.environment_stiffness or scenario.contact.stiffness, fc.k_pf,
-                        fc.k_vf),
+        ForceControlLaw(
+            mass, fc.environment_stiffness or scenario.contact.stiffness, fc.k_pf, fc.k_vf
+        ),
     )
     desired_force = builder.AddNamedSystem(
         "desired_force", ConstantVectorSource(np.array([fc.desired_force]))
@@ -75,15 +77,19 @@ def AddForceLoop(builder, scenario, station, tool_actuation_input) -> None:
     # ẋ: the tool's velocity into the tissue along the normal (Fig. 1.17's velocity sensor).
     tool_velocity = builder.AddNamedSystem(
         "tool_normal_velocity",
-        ToolNormalVelocity(plant, puma.tool_body,
-                           puma.tool_sphere_center_frame.GetFixedPoseInBodyFrame().translation(),
-                           surface_normal_function(station.surface),
-                           surface_body=station.tissue_body if fc.velocity_sensor == "relative"
-                           else None),
+        ToolNormalVelocity(
+            plant,
+            puma.tool_body,
+            puma.tool_sphere_center_frame.GetFixedPoseInBodyFrame().translation(),
+            surface_normal_function(station.surface),
+            surface_body=station.tissue_body if fc.velocity_sensor == "relative" else None,
+        ),
     )
     builder.Connect(plant.get_body_poses_output_port(), tool_velocity.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(),
-                    tool_velocity.GetInputPort("body_spatial_velocities"))
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        tool_velocity.GetInputPort("body_spatial_velocities"),
+    )
     builder.Connect(tool_velocity.get_output_port(), law.GetInputPort("tool_velocity"))
     command = builder.AddNamedSystem("tool_force_command", Adder(2, 1))
     builder.Connect(law.GetOutputPort("tool_force"), command.get_input_port(0))
@@ -97,8 +103,13 @@ def AddForceLoop(builder, scenario, station, tool_actuation_input) -> None:
     builder.Connect(compensation.get_output_port(), command.get_input_port(1))
     switch = builder.AddNamedSystem(
         "mode_switch",
-        ToolModeSwitch(scenario.time_step, fc.switch, fc.contact_threshold, fc.switch_time,
-                       hold_force=-scenario.tool.preload),
+        ToolModeSwitch(
+            scenario.time_step,
+            fc.switch,
+            fc.contact_threshold,
+            fc.switch_time,
+            hold_force=-scenario.tool.preload,
+        ),
     )
     builder.Connect(command.get_output_port(), switch.GetInputPort("force_command"))
     builder.Connect(normal_force.get_output_port(), switch.GetInputPort("measured_force"))
@@ -109,11 +120,11 @@ def AddForceLoop(builder, scenario, station, tool_actuation_input) -> None:
 def AddContactSensor(builder, station) -> ToolContactForce:
     sensor = builder.AddNamedSystem(
         "tool_contact_force",
-        ToolContactForce(station.plant, station.puma.tool_body,
-                         surface_normal_function(station.surface)),
+        ToolContactForce(
+            station.plant, station.puma.tool_body, surface_normal_function(station.surface)
+        ),
     )
-    builder.Connect(station.plant.get_contact_results_output_port(),
-                    sensor.GetInputPort("contact_results"))
+    builder.Connect(
+        station.plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results")
+    )
     return sensor
-
-

@@ -2,7 +2,6 @@
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
@@ -42,7 +41,9 @@ class SnakeArmConfig:
         if not (isinstance(self.links, int) and self.links >= 1):
             raise bad_value("arm.links", self.links, "an integer ≥ 1")
         if self.link_lengths and len(self.link_lengths) != self.links:
-            raise bad_value("arm.link_lengths", self.link_lengths, f"{self.links} lengths (arm.links)")
+            raise bad_value(
+                "arm.link_lengths", self.link_lengths, f"{self.links} lengths (arm.links)"
+            )
         if self.link_masses and len(self.link_masses) != self.links:
             raise bad_value("arm.link_masses", self.link_masses, f"{self.links} masses (arm.links)")
         name = "arm.link_lengths" if self.link_lengths else "arm.link_length"
@@ -55,8 +56,11 @@ class SnakeArmConfig:
                 raise bad_value(name, float(value), "a mass > 0 kg")
         shortest = self.lengths().min()
         if not (math.isfinite(self.link_radius) and 0 < self.link_radius < shortest / 2):
-            raise bad_value("arm.link_radius", self.link_radius,
-                            f"a radius in (0, shortest link / 2 = {shortest / 2:.4g}) m")
+            raise bad_value(
+                "arm.link_radius",
+                self.link_radius,
+                f"a radius in (0, shortest link / 2 = {shortest / 2:.4g}) m",
+            )
         if not (math.isfinite(self.carriage_mass) and self.carriage_mass > 0):
             raise bad_value("arm.carriage_mass", self.carriage_mass, "a mass > 0 kg")
 
@@ -100,8 +104,11 @@ class SnakePathConfig:
 
     def validate(self, longest_link: float) -> None:
         if not (math.isfinite(self.radius) and self.radius > longest_link / 2):
-            raise bad_value("path.radius", self.radius,
-                            f"must exceed half the longest link, l/2 = {longest_link / 2:.4g} m")
+            raise bad_value(
+                "path.radius",
+                self.radius,
+                f"must exceed half the longest link, l/2 = {longest_link / 2:.4g} m",
+            )
         if not (math.isfinite(self.lead_out) and self.lead_out >= 0):
             raise bad_value("path.lead_out", self.lead_out, "a length ≥ 0 m")
 
@@ -126,7 +133,9 @@ class SnakeMotionConfig:
         if not (math.isfinite(self.hold_time) and self.hold_time >= 0):
             raise bad_value("motion.hold_time", self.hold_time, "a finite time ≥ 0 s")
         if not (math.isfinite(self.reference_period) and 0 < self.reference_period <= 0.05):
-            raise bad_value("motion.reference_period", self.reference_period, "a period in (0, 0.05] s")
+            raise bad_value(
+                "motion.reference_period", self.reference_period, "a period in (0, 0.05] s"
+            )
 
 
 @dataclass
@@ -149,10 +158,10 @@ class SnakeDriveConfig:
     """ω of the error dynamics [rad/s]: k_p = ω², k_d = 2ζω (per unit inertia)."""
     damping_ratio: float = 1.0
     """ζ."""
-    torque_limit: Optional[float] = None
+    torque_limit: float | None = None
     """|τ| limit of the revolute joints' PD drives [N·m] (pd only); None = unlimited. The
     dissertation's bound for the lab arm is 45 kgf·cm = 4.41 N·m."""
-    force_limit: Optional[float] = None
+    force_limit: float | None = None
     """|F| limit of the carriage's PD drives [N] (pd only); None = unlimited."""
 
     def validate(self, time_step: float) -> None:
@@ -162,9 +171,12 @@ class SnakeDriveConfig:
             raise bad_value("drive.natural_frequency", self.natural_frequency, "a rate > 0 rad/s")
         if self.kind == "computed_torque" and self.natural_frequency * time_step > 0.2:
             # The controller acts on the state sampled at each step: explicit in ω·h.
-            raise bad_value("drive.natural_frequency", self.natural_frequency,
-                            f"at most 0.2/time_step = {0.2 / time_step:.4g} rad/s for the "
-                            "explicit computed-torque loop")
+            raise bad_value(
+                "drive.natural_frequency",
+                self.natural_frequency,
+                f"at most 0.2/time_step = {0.2 / time_step:.4g} rad/s for the "
+                "explicit computed-torque loop",
+            )
         if not (math.isfinite(self.damping_ratio) and self.damping_ratio > 0):
             raise bad_value("drive.damping_ratio", self.damping_ratio, "a ratio > 0")
         for name in ("torque_limit", "force_limit"):
@@ -187,7 +199,9 @@ class SnakeContactConfig:
 
     def validate(self) -> None:
         if not (math.isfinite(self.hydroelastic_modulus) and self.hydroelastic_modulus > 0):
-            raise bad_value("contact.hydroelastic_modulus", self.hydroelastic_modulus, "a modulus > 0 Pa")
+            raise bad_value(
+                "contact.hydroelastic_modulus", self.hydroelastic_modulus, "a modulus > 0 Pa"
+            )
         if not (math.isfinite(self.dissipation) and self.dissipation >= 0):
             raise bad_value("contact.dissipation", self.dissipation, "a value ≥ 0 s/m")
         if not (math.isfinite(self.friction) and self.friction >= 0):
@@ -200,7 +214,7 @@ class SnakeScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: Optional[float] = None
+    duration: float | None = None
     """Simulated time [s]; None = motion.traverse_time + motion.hold_time."""
     time_step: float = 0.001
     """Discrete step of the plant (SAP solver) [s]."""
@@ -222,12 +236,15 @@ class SnakeScenario:
 
     def validate(self) -> None:
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise bad_value("duration", self.duration, "a finite time > 0 s (or null for the motion's)")
+            raise bad_value(
+                "duration", self.duration, "a finite time > 0 s (or null for the motion's)"
+            )
         if not (math.isfinite(self.time_step) and 0 < self.time_step <= 0.01):
             raise bad_value("time_step", self.time_step, "a step in (0, 0.01] s")
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
-            raise bad_value("log_period", self.log_period,
-                            f"a period in [time_step = {self.time_step}, 1] s")
+            raise bad_value(
+                "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
+            )
         if self.gravity not in GRAVITY_SETTINGS:
             raise bad_value("gravity", self.gravity, f"one of {', '.join(GRAVITY_SETTINGS)}")
         if not (math.isfinite(self.gravity_magnitude) and self.gravity_magnitude >= 0):
@@ -248,7 +265,11 @@ class SnakeScenario:
     @property
     def gravity_vector(self) -> np.ndarray:
         """g in the world [m/s²] (the tunnel plane is x–y)."""
-        direction = {"in_plane": [0.0, -1.0, 0.0], "normal": [0.0, 0.0, -1.0], "off": [0.0, 0.0, 0.0]}
+        direction = {
+            "in_plane": [0.0, -1.0, 0.0],
+            "normal": [0.0, 0.0, -1.0],
+            "off": [0.0, 0.0, 0.0],
+        }
         return self.gravity_magnitude * np.array(direction[self.gravity])
 
     @property
@@ -256,5 +277,9 @@ class SnakeScenario:
         """The gravity setting in words, stated with every result."""
         if self.gravity == "off" or self.gravity_magnitude == 0:
             return "off"
-        where = "in the arm's plane, along −y" if self.gravity == "in_plane" else "normal to the arm's plane, along −z"
+        where = (
+            "in the arm's plane, along −y"
+            if self.gravity == "in_plane"
+            else "normal to the arm's plane, along −z"
+        )
         return f"{self.gravity}: {self.gravity_magnitude:g} m/s² {where}"

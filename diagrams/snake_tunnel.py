@@ -38,8 +38,8 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from diagrams.snake_scenario import SnakeScenario
 from workbench.clearance import ClearanceMonitor, ContactForceMonitor, centerline_clearance
+from workbench.diagrams.snake_scenario import SnakeScenario
 from workbench.errors import bad_value
 from workbench.kinematics.snake import FtlMotion, follow_the_leader_rates
 from workbench.planning.tangent_arc import TangentArcPath, plan_path
@@ -174,14 +174,27 @@ def PlanSnakePath(scenario: SnakeScenario) -> SnakePlan:
     thickness = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
     if thickness >= planned_clearance:
         raise bad_value(
-            "arm.link_radius + tunnel.wall_thickness/2", round(thickness, 6),
+            "arm.link_radius + tunnel.wall_thickness/2",
+            round(thickness, 6),
             f"must stay below the planned centre-line clearance {planned_clearance:.4g} m "
             f"(r = {scenario.path.radius:g} m), or the links start inside the walls",
         )
     return SnakePlan(
-        tunnel=tunnel, path=path, radius=scenario.path.radius, s_start=s_start, s_mouth=s_mouth,
-        s_end=s_end, folded=folded, times=times, s_tip=s_tip, motion=motion, q=q, v=v, a=a,
-        link_lengths=lengths, planned_clearance=planned_clearance,
+        tunnel=tunnel,
+        path=path,
+        radius=scenario.path.radius,
+        s_start=s_start,
+        s_mouth=s_mouth,
+        s_end=s_end,
+        folded=folded,
+        times=times,
+        s_tip=s_tip,
+        motion=motion,
+        q=q,
+        v=v,
+        a=a,
+        link_lengths=lengths,
+        planned_clearance=planned_clearance,
     )
 
 
@@ -217,8 +230,11 @@ def _contact_properties(scenario: SnakeScenario) -> SnakeContactProperties:
 def _control_plant(scenario: SnakeScenario) -> tuple[MultibodyPlant, SnakeModel]:
     plant = MultibodyPlant(0.0)
     snake = AddSnake(
-        plant, link_lengths=scenario.arm.lengths(), link_masses=scenario.arm.masses(),
-        link_radius=scenario.arm.link_radius, carriage_mass=scenario.arm.carriage_mass,
+        plant,
+        link_lengths=scenario.arm.lengths(),
+        link_masses=scenario.arm.masses(),
+        link_radius=scenario.arm.link_radius,
+        carriage_mass=scenario.arm.carriage_mass,
         contact=None,
     )
     plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_vector)
@@ -259,13 +275,20 @@ def AddSnakeStation(builder: DiagramBuilder, scenario: SnakeScenario) -> SnakeSt
         limits = [force, force] + [torque] * (n + 1)
     contact = _contact_properties(scenario)
     snake = AddSnake(
-        plant, link_lengths=plan.link_lengths, link_masses=scenario.arm.masses(),
-        link_radius=scenario.arm.link_radius, carriage_mass=scenario.arm.carriage_mass,
-        contact=contact, effort_limits=limits,
+        plant,
+        link_lengths=plan.link_lengths,
+        link_masses=scenario.arm.masses(),
+        link_radius=scenario.arm.link_radius,
+        carriage_mass=scenario.arm.carriage_mass,
+        contact=contact,
+        effort_limits=limits,
     )
     walls = AddTunnelWalls(
-        plant, plan.walls, thickness=scenario.tunnel.wall_thickness,
-        height=scenario.tunnel.wall_height, contact=contact,
+        plant,
+        plan.walls,
+        thickness=scenario.tunnel.wall_thickness,
+        height=scenario.tunnel.wall_height,
+        contact=contact,
     )
     if drive.kind == "pd":
         kp, kd = _pd_gains(scenario, control, q0)
@@ -292,8 +315,10 @@ def AddSnakeStation(builder: DiagramBuilder, scenario: SnakeScenario) -> SnakeSt
                 control, np.full(nq, w**2), np.zeros(nq), np.full(nq, 2 * zeta * w), True
             ),
         )
-        builder.Connect(plant.get_state_output_port(snake.model_instance),
-                        controller.get_input_port_estimated_state())
+        builder.Connect(
+            plant.get_state_output_port(snake.model_instance),
+            controller.get_input_port_estimated_state(),
+        )
         builder.Connect(split.get_output_port(0), controller.get_input_port_desired_state())
         builder.Connect(split.get_output_port(2), controller.get_input_port_desired_acceleration())
         builder.Connect(controller.get_output_port_control(), actuation)
@@ -304,8 +329,9 @@ def AddSnakeStation(builder: DiagramBuilder, scenario: SnakeScenario) -> SnakeSt
         lead = trajectory.Clone()
         lead.shiftRight(-scenario.time_step)
         command = builder.AddNamedSystem("pd_command", TrajectorySource(lead))
-        builder.Connect(command.get_output_port(),
-                        plant.get_desired_state_input_port(snake.model_instance))
+        builder.Connect(
+            command.get_output_port(), plant.get_desired_state_input_port(snake.model_instance)
+        )
         feedforward = builder.AddNamedSystem("feedforward", ConstantVectorSource(np.zeros(nq)))
         builder.Connect(feedforward.get_output_port(), actuation)
     return station
@@ -349,13 +375,19 @@ def MakeSnakeTunnelDiagram(
         "clearance_monitor",
         ClearanceMonitor(snake.link_geometries, station.wall_geometries, plan.tunnel_width),
     )
-    builder.Connect(station.scene_graph.get_query_output_port(), clearance.get_query_object_input_port())
+    builder.Connect(
+        station.scene_graph.get_query_output_port(), clearance.get_query_object_input_port()
+    )
     contact = builder.AddNamedSystem("contact_monitor", ContactForceMonitor(scenario.time_step))
-    builder.Connect(plant.get_contact_results_output_port(), contact.get_contact_results_input_port())
+    builder.Connect(
+        plant.get_contact_results_output_port(), contact.get_contact_results_input_port()
+    )
 
     period = scenario.log_period
     loggers = {
-        "state": LogVectorOutput(plant.get_state_output_port(snake.model_instance), builder, period),
+        "state": LogVectorOutput(
+            plant.get_state_output_port(snake.model_instance), builder, period
+        ),
         "desired": LogVectorOutput(station.reference_split.get_output_port(0), builder, period),
         "desired_acceleration": LogVectorOutput(
             station.reference_split.get_output_port(2), builder, period
@@ -391,8 +423,15 @@ def MakeSnakeTunnelDiagram(
         f"snake_tunnel[{scenario.arm.links} links, {scenario.drive.kind}, gravity {scenario.gravity}]"
     )
     return SnakeTunnelDiagram(
-        diagram=diagram, plant=plant, snake=snake, plan=plan, loggers=loggers, meshcat=handles,
-        station=station, clearance=clearance, contact=contact,
+        diagram=diagram,
+        plant=plant,
+        snake=snake,
+        plan=plan,
+        loggers=loggers,
+        meshcat=handles,
+        station=station,
+        clearance=clearance,
+        contact=contact,
     )
 
 
@@ -443,7 +482,9 @@ class SnakeRun:
 
     def peak_torques(self) -> dict[str, float]:
         """Largest |torque| per revolute joint [N·m] and |force| per carriage axis [N]."""
-        return {name: float(np.abs(self.torque[:, i]).max()) for i, name in enumerate(self.joint_names)}
+        return {
+            name: float(np.abs(self.torque[:, i]).max()) for i, name in enumerate(self.joint_names)
+        }
 
     def summary(self) -> dict:
         """The run's headline numbers (units in the keys), gravity setting included."""
@@ -470,9 +511,13 @@ class SnakeRun:
         """Named columns for timeseries.csv."""
         cols = {"t": self.t}
         for prefix, data in [
-            ("q", self.q), ("v", self.v), ("q_desired", self.q_desired),
-            ("v_desired", self.v_desired), ("a_desired", self.a_desired),
-            ("torque", self.torque), ("error", self.tracking_error),
+            ("q", self.q),
+            ("v", self.v),
+            ("q_desired", self.q_desired),
+            ("v_desired", self.v_desired),
+            ("a_desired", self.a_desired),
+            ("torque", self.torque),
+            ("error", self.tracking_error),
         ]:
             for i, name in enumerate(self.joint_names):
                 cols[f"{prefix}_{name}"] = data[:, i]
@@ -509,8 +554,11 @@ def SimulateSnakeTunnel(
 
     start = time.perf_counter()
     simulator = RunDiagram(
-        built.diagram, scenario.sim_duration, label=built.diagram.get_name(),
-        progress=progress, recording=built.meshcat if record else None,
+        built.diagram,
+        scenario.sim_duration,
+        label=built.diagram.get_name(),
+        progress=progress,
+        recording=built.meshcat if record else None,
     )
     wall = time.perf_counter() - start
     context = simulator.get_context()
@@ -535,7 +583,9 @@ def SimulateSnakeTunnel(
         torque=logs["torque"][:n],
         clearance=logs["clearance"][:n, 0],
         contact_force=logs["contact_force"][:n, 0],
-        max_contact_force=float(max(logs["max_contact_force"][:n, 0].max(), logs["contact_force"][:n, 0].max())),
+        max_contact_force=float(
+            max(logs["max_contact_force"][:n, 0].max(), logs["contact_force"][:n, 0].max())
+        ),
         tip=tip_positions(q, lengths),
         tip_desired=tip_positions(desired[:, :nq], lengths),
         gravity=scenario.gravity_label,

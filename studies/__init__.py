@@ -12,17 +12,17 @@ from types import ModuleType
 from workbench.errors import bad_value
 
 _MODULES = [
-    "studies.puma_position",
-    "studies.puma_force",
-    "studies.puma_force_gains",
-    "studies.puma_knots",
-    "studies.puma_tissue",
-    "studies.puma_breathing",
-    "studies.mango_workspace",
-    "studies.mango_carry",
-    "studies.mango_sweep",
-    "studies.snake_tunnel",
-    "studies.snake_links",
+    "workbench.studies.puma_position",
+    "workbench.studies.puma_force",
+    "workbench.studies.puma_force_gains",
+    "workbench.studies.puma_knots",
+    "workbench.studies.puma_tissue",
+    "workbench.studies.puma_breathing",
+    "workbench.studies.mango_workspace",
+    "workbench.studies.mango_carry",
+    "workbench.studies.mango_sweep",
+    "workbench.studies.snake_tunnel",
+    "workbench.studies.snake_links",
 ]
 
 

@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams import get_scenario
 from workbench.claims import ClaimResult
+from workbench.diagrams import get_scenario
 from workbench.kinematics import mango
 from workbench.mango_metrics import (
     forces_in_frame,
@@ -70,8 +70,16 @@ YAW_BOUND = np.radians(2.0)
 QUICK = {"path.duration": 2.5, "settle_time": 0.2}
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     """Runs the four cases in this process (the plots need whole runs) and writes `out_dir`
     whole or not at all; the sweep-engine options are accepted and unused."""
     del executor, workers, dask
@@ -107,19 +115,24 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
 
 
 def _registered() -> bool:
-    from diagrams import scenarios
+    from workbench.diagrams import scenarios
 
     return SCENARIO in scenarios()
 
 
 def _entry():
     """The scenario entry built here until the lead registers it in diagrams/__init__.py."""
-    from diagrams import ScenarioEntry
-    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
-    from diagrams.mango_scenario import MangoScenario
+    from workbench.diagrams import ScenarioEntry
+    from workbench.diagrams.mango_carry import (
+        MakeMangoCarryDiagram,
+        PlanMangoCarry,
+        SimulateMangoCarry,
+    )
+    from workbench.diagrams.mango_scenario import MangoScenario
 
-    return ScenarioEntry(SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
-                         PlanMangoCarry)
+    return ScenarioEntry(
+        SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
+    )
 
 
 def closed_forms(scenario) -> dict:
@@ -154,10 +167,14 @@ def case_metrics(r, scenario, carry) -> dict:
         for i, name in enumerate(r.robot_names):
             for k, axis in enumerate(("x", "y")):
                 key = f"{name}_{frame}_{axis}"
-                forces[key] = {"peak": signed_peak(r.t, f[i, :, k]),
-                               "start_peak": signed_peak(r.t, f[i, :, k], window)}
-    mirror = {frame: {axis: mirror_asymmetry(f[0, :, k], f[1, :, k])
-                      for k, axis in enumerate(("x", "y"))} for frame, f in frames.items()}
+                forces[key] = {
+                    "peak": signed_peak(r.t, f[i, :, k]),
+                    "start_peak": signed_peak(r.t, f[i, :, k], window),
+                }
+    mirror = {
+        frame: {axis: mirror_asymmetry(f[0, :, k], f[1, :, k]) for k, axis in enumerate(("x", "y"))}
+        for frame, f in frames.items()
+    }
     elbows = carry.plan.elbows
     strokes, joints = {}, {}
     for i, name in enumerate(r.robot_names):
@@ -165,19 +182,19 @@ def case_metrics(r, scenario, carry) -> dict:
         for j in range(2):
             lo, hi = mango.STROKE_LIMITS[j]
             strokes[f"{name}_q{j + 1}_m"] = range_against_limits(r.strokes[i, :, j], lo, hi)
-            joints[f"{name}_theta{j + 1}_rad"] = range_against_limits(
-                r.theta[i, :, j], *limits[j])
+            joints[f"{name}_theta{j + 1}_rad"] = range_against_limits(r.theta[i, :, j], *limits[j])
     air = None
     if r.drive_kind == "pneumatic":
         supplied = r.air_mass_supplied[:, -1, :]
-        air = {"supplied_kg": float(supplied.sum()),
-               "supplied_normal_litres": float(normal_litres(supplied.sum())),
-               "per_cylinder_normal_litres": normal_litres(supplied).tolist()}
+        air = {
+            "supplied_kg": float(supplied.sum()),
+            "supplied_normal_litres": float(normal_litres(supplied.sum())),
+            "per_cylinder_normal_litres": normal_litres(supplied).tolist(),
+        }
     moving = (r.t >= start) & (r.t <= scenario.move_end)
     return {
         "tracking": pose_tracking_error(r.box_pose, r.box_pose_planned),
-        "tracking_during_move": pose_tracking_error(r.box_pose[moving],
-                                                    r.box_pose_planned[moving]),
+        "tracking_during_move": pose_tracking_error(r.box_pose[moving], r.box_pose_planned[moving]),
         "max_joint_error_rad": np.abs(r.theta - r.theta_planned)[..., :2].max(axis=1).tolist(),
         "max_stroke_error_m": np.abs(r.strokes - r.strokes_planned).max(axis=1).tolist(),
         "grasp_forces_N": forces,
@@ -228,23 +245,31 @@ def _plots(folder: Path, cases) -> None:
 
     for i, name in enumerate(r.robot_names):
         fig, axes = plt.subplots(1, 2, figsize=(12, 4))
-        for c, (case_i, scenario_i, r_i, _) in enumerate(cases):
-            for k, axis in enumerate(("Ox", "Oy")):
-                axes[k].plot(r_i.t[1:], r_i.grasp_forces[i, 1:, k], f"C{c}", lw=1.2 if c else 2,
-                             label=_label(scenario_i))
+        for c, (_, scenario_i, r_i, _) in enumerate(cases):
+            for k in range(2):
+                axes[k].plot(
+                    r_i.t[1:],
+                    r_i.grasp_forces[i, 1:, k],
+                    f"C{c}",
+                    lw=1.2 if c else 2,
+                    label=_label(scenario_i),
+                )
         for k, axis in enumerate(("Ox", "Oy")):
             axes[k].set_ylabel(f"f_{axis[1]} at grasp of {name} [N]")
             axes[k].set_xlabel("t [s]")
             axes[k].grid(alpha=0.3)
             axes[k].legend(fontsize=7)
-        fig.suptitle(f"Reaction forces along Ox, Oy of {{S}} at {name}'s grasp "
-                     f"(cf. Fig. 2.{13 + i if i < 2 else 13})", fontsize=10)
+        fig.suptitle(
+            f"Reaction forces along Ox, Oy of {{S}} at {name}'s grasp "
+            f"(cf. Fig. 2.{13 + i if i < 2 else 13})",
+            fontsize=10,
+        )
         fig.tight_layout()
         fig.savefig(folder / f"grasp_forces_{name}.png", dpi=110)
         plt.close(fig)
 
     fig, axes = plt.subplots(len(cases), 2, figsize=(12, 2.6 * len(cases)), sharex=True)
-    for c, (case_i, scenario_i, r_i, carry_i) in enumerate(cases):
+    for c, (_, scenario_i, r_i, carry_i) in enumerate(cases):
         frames = grasp_forces_by_frame(r_i, carry_i)
         for col, frame in enumerate(("S", "G")):
             ax = axes[c, col]
@@ -275,39 +300,51 @@ def claims(summary: dict) -> list[ClaimResult]:
         tr = m["tracking_during_move"]
         f = m["grasp_forces_N"]
         names = sorted({k.split("_")[0] for k in f})
-        peaks = {frame: [f[f"{n}_{frame}_x"]["start_peak"]["value"] for n in names]
-                 for frame in ("S", "G")}
+        peaks = {
+            frame: [f[f"{n}_{frame}_x"]["start_peak"]["value"] for n in names]
+            for frame in ("S", "G")
+        }
         whole = ", ".join(f"{abs(f[n + '_S_x']['peak']['value']):.2f}" for n in names)
-        text = (f"{case}: box within {tr['max_position_error_m'] * 1e3:.2f} mm and "
-                f"{np.degrees(tr['max_yaw_error_rad']):.2f}° of its plan; start peaks along Ox "
-                f"{', '.join(f'{v:+.2f}' for v in peaks['S'])} N in {{S}}, along x_G "
-                f"{', '.join(f'{v:+.2f}' for v in peaks['G'])} N; whole-run |f_x| peaks "
-                f"{whole} N")
+        text = (
+            f"{case}: box within {tr['max_position_error_m'] * 1e3:.2f} mm and "
+            f"{np.degrees(tr['max_yaw_error_rad']):.2f}° of its plan; start peaks along Ox "
+            f"{', '.join(f'{v:+.2f}' for v in peaks['S'])} N in {{S}}, along x_G "
+            f"{', '.join(f'{v:+.2f}' for v in peaks['G'])} N; whole-run |f_x| peaks "
+            f"{whole} N"
+        )
         if m["air"]:
             text += f"; air {m['air']['supplied_normal_litres']:.2f} Nl"
         parts.append(text)
         for frame, values in peaks.items():
             opposite = len(values) == 2 and values[0] * values[1] < 0
-            near = all(abs(abs(v) - TEXT_PEAK_OX) <= PEAK_TOLERANCE * TEXT_PEAK_OX
-                       for v in values)
+            near = all(abs(abs(v) - TEXT_PEAK_OX) <= PEAK_TOLERANCE * TEXT_PEAK_OX for v in values)
             if opposite and near:
                 matches.append(f"{case} in {{{frame}}}")
     ideal = cases.get("ideal_table", next(iter(cases.values())))["metrics"]["tracking_during_move"]
-    moves = (ideal["max_position_error_m"] <= POSITION_BOUND
-             and ideal["max_yaw_error_rad"] <= YAW_BOUND)
+    moves = (
+        ideal["max_position_error_m"] <= POSITION_BOUND and ideal["max_yaw_error_rad"] <= YAW_BOUND
+    )
     closed = summary["closed_forms"]
-    parts.append(f"m·a(0) = {closed['inertial_force_start_N'][0]:.3f} N per axis, "
-                 f"μ·m·g = {closed['sliding_friction_N']:.2f} N")
-    parts.append("a ±1.6 N mirrored start peak reproduced by: "
-                 + (", ".join(matches) if matches else "no case"))
+    parts.append(
+        f"m·a(0) = {closed['inertial_force_start_N'][0]:.3f} N per axis, "
+        f"μ·m·g = {closed['sliding_friction_N']:.2f} N"
+    )
+    parts.append(
+        "a ±1.6 N mirrored start peak reproduced by: "
+        + (", ".join(matches) if matches else "no case")
+    )
     return [
         ClaimResult(
             claim="C5",
             ours="; ".join(parts),
             holds=bool(moves and matches),
-            links=[f"{NAME}/body_and_strokes.png", f"{NAME}/ox_forces_cases.png",
-                   f"{NAME}/grasp_forces_mango1.png", f"{NAME}/grasp_forces_mango2.png",
-                   f"{NAME}/summary.json"],
+            links=[
+                f"{NAME}/body_and_strokes.png",
+                f"{NAME}/ox_forces_cases.png",
+                f"{NAME}/grasp_forces_mango1.png",
+                f"{NAME}/grasp_forces_mango2.png",
+                f"{NAME}/summary.json",
+            ],
             note="The motion part is judged on the ideal drive on the table (the text does "
             "not model the drive), within "
             f"{POSITION_BOUND * 1e3:g} mm and {np.degrees(YAW_BOUND):g}°. The forces: "

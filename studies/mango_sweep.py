@@ -41,21 +41,31 @@ QUICK_GAIN_SCALES = (1.0, 2.0)
 # step puts the peak grasp forces 0.039 N and the box's error 0.08 mm off a 0.25 ms step's,
 # 2 ms 0.023 N and 0.04 mm (benchmarks/bench_mango_time_step.py). Two 1 ms flow steps, the
 # controller at 1 kHz, as in the scenario.
-FIXED = {"settle_time": 0.2, "drive.kind": "pneumatic", "time_step": 0.002,
-         "drive.substeps": 2, "log_period": 0.01}
+FIXED = {
+    "settle_time": 0.2,
+    "drive.kind": "pneumatic",
+    "time_step": 0.002,
+    "drive.substeps": 2,
+    "log_period": 0.01,
+}
 
 
 def _entry():
-    from diagrams import ScenarioEntry, scenarios
+    from workbench.diagrams import ScenarioEntry, scenarios
 
     registry = scenarios()
     if SCENARIO in registry:
         return registry[SCENARIO]
-    from diagrams.mango_carry import MakeMangoCarryDiagram, PlanMangoCarry, SimulateMangoCarry
-    from diagrams.mango_scenario import MangoScenario
+    from workbench.diagrams.mango_carry import (
+        MakeMangoCarryDiagram,
+        PlanMangoCarry,
+        SimulateMangoCarry,
+    )
+    from workbench.diagrams.mango_scenario import MangoScenario
 
-    return ScenarioEntry(SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
-                         PlanMangoCarry)
+    return ScenarioEntry(
+        SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
+    )
 
 
 def case(params: dict) -> CaseResult:
@@ -66,12 +76,14 @@ def case(params: dict) -> CaseResult:
     overrides = json.loads(params["overrides"])
     scale = float(params["gain_scale"])
     base = StrokeControllerGains(**{k: v for k, v in _gain_overrides(overrides).items()})
-    overrides.update({
-        "path.duration": float(params["duration"]),
-        "drive.pneumatic.air.supply_pressure_gauge": float(params["supply_gauge"]),
-        "drive.stroke_gains.k_p": base.k_p * scale,
-        "drive.stroke_gains.k_d": base.k_d * scale,
-    })
+    overrides.update(
+        {
+            "path.duration": float(params["duration"]),
+            "drive.pneumatic.air.supply_pressure_gauge": float(params["supply_gauge"]),
+            "drive.stroke_gains.k_p": base.k_p * scale,
+            "drive.stroke_gains.k_d": base.k_d * scale,
+        }
+    )
     entry = _entry()
     scenario = entry.load(overrides)
     run, _ = entry.simulate(scenario)
@@ -87,19 +99,32 @@ def case(params: dict) -> CaseResult:
         "air_normal_litres": float(normal_litres(run.air_mass_supplied[:, -1].sum())),
         "real_time_factor": float(run.t[-1] / run.wall_time),
     }
-    series = {"t": run.t, "box_error_x": run.box_error[:, 0], "box_error_y": run.box_error[:, 1],
-              "box_error_yaw": run.box_error[:, 3],
-              "fx_1": run.grasp_forces[0, :, 0], "fx_2": run.grasp_forces[1, :, 0]}
+    series = {
+        "t": run.t,
+        "box_error_x": run.box_error[:, 0],
+        "box_error_y": run.box_error[:, 1],
+        "box_error_yaw": run.box_error[:, 3],
+        "fx_1": run.grasp_forces[0, :, 0],
+        "fx_2": run.grasp_forces[1, :, 0],
+    }
     return CaseResult(metrics=metrics, series=series)
 
 
 def _gain_overrides(overrides: dict) -> dict:
     prefix = "drive.stroke_gains."
-    return {k[len(prefix):]: v for k, v in overrides.items() if k.startswith(prefix)}
+    return {k[len(prefix) :]: v for k, v in overrides.items() if k.startswith(prefix)}
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     from workbench.scenario_io import scenario_to_dict
 
     settings = {**FIXED, **(overrides or {})}
@@ -111,14 +136,24 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
     }
     space = Grid(grid)
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(case, space, tmp, executor=executor, workers=workers, dask=dask,
-                           fixed={"overrides": json.dumps(settings)}, progress=progress,
-                           label=NAME)
+        result = run_sweep(
+            case,
+            space,
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed={"overrides": json.dumps(settings)},
+            progress=progress,
+            label=NAME,
+        )
         failed = result.failed()
         if failed:
             raise RuntimeError(f"{NAME}: {len(failed)} case(s) failed: {failed[0].error}")
-        rows = [{**{k: v for k, v in r.params.items() if k != "overrides"}, **r.metrics,
-                 "id": r.id} for r in result.records]
+        rows = [
+            {**{k: v for k, v in r.params.items() if k != "overrides"}, **r.metrics, "id": r.id}
+            for r in result.records
+        ]
         summary = {
             "study": NAME,
             "quick": quick,
@@ -144,13 +179,25 @@ def _plots(folder: Path, rows: list[dict]) -> None:
     scales = sorted({r["gain_scale"] for r in rows})
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for n, (d, p) in enumerate((d, p) for d in durations for p in supplies):
-        sel = sorted((r for r in rows if r["duration"] == d and r["supply_gauge"] == p),
-                     key=lambda r: r["gain_scale"])
+        sel = sorted(
+            (r for r in rows if r["duration"] == d and r["supply_gauge"] == p),
+            key=lambda r: r["gain_scale"],
+        )
         label = f"T = {d:g} s, p_s = {p / 1e5:g} bar"
-        axes[0].plot([r["gain_scale"] for r in sel], [r["max_position_error_mm"] for r in sel],
-                     "o-", color=f"C{n % 10}", label=label)
-        axes[1].plot([r["gain_scale"] for r in sel], [r["max_yaw_error_deg"] for r in sel],
-                     "o-", color=f"C{n % 10}", label=label)
+        axes[0].plot(
+            [r["gain_scale"] for r in sel],
+            [r["max_position_error_mm"] for r in sel],
+            "o-",
+            color=f"C{n % 10}",
+            label=label,
+        )
+        axes[1].plot(
+            [r["gain_scale"] for r in sel],
+            [r["max_yaw_error_deg"] for r in sel],
+            "o-",
+            color=f"C{n % 10}",
+            label=label,
+        )
     axes[0].set_ylabel("max box position error [mm]")
     axes[1].set_ylabel("max box yaw error [deg]")
     for ax in axes:
@@ -166,10 +213,17 @@ def _plots(folder: Path, rows: list[dict]) -> None:
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for n, (g, p) in enumerate((g, p) for g in scales for p in supplies):
-        sel = sorted((r for r in rows if r["gain_scale"] == g and r["supply_gauge"] == p),
-                     key=lambda r: r["duration"])
-        ax.plot([r["duration"] for r in sel], [r["peak_planar_force_N"] for r in sel], "o-",
-                color=f"C{n % 10}", label=f"gain × {g:g}, p_s = {p / 1e5:g} bar")
+        sel = sorted(
+            (r for r in rows if r["gain_scale"] == g and r["supply_gauge"] == p),
+            key=lambda r: r["duration"],
+        )
+        ax.plot(
+            [r["duration"] for r in sel],
+            [r["peak_planar_force_N"] for r in sel],
+            "o-",
+            color=f"C{n % 10}",
+            label=f"gain × {g:g}, p_s = {p / 1e5:g} bar",
+        )
     ax.set_xlabel("move duration T [s]")
     ax.set_ylabel("peak planar grasp force [N]")
     ax.grid(alpha=0.3)

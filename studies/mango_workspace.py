@@ -45,8 +45,10 @@ APPENDIX1_SAMPLES = 501  # t ∈ [0, 5] s
 
 
 def _settings(quick: bool, overrides: dict | None) -> dict:
-    settings = {"grid_points": QUICK_GRID_POINTS if quick else GRID_POINTS,
-                "placement": ws.HEADLINE}
+    settings = {
+        "grid_points": QUICK_GRID_POINTS if quick else GRID_POINTS,
+        "placement": ws.HEADLINE,
+    }
     for key, value in (overrides or {}).items():
         if key not in settings:
             raise bad_value("override", key, f"unknown; valid keys: {', '.join(settings)}")
@@ -55,13 +57,22 @@ def _settings(quick: bool, overrides: dict | None) -> dict:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
         raise bad_value("grid_points", n, "need an integer ≥ 2 (points per side)")
     if settings["placement"] not in ws.square_placements():
-        raise bad_value("placement", settings["placement"],
-                        f"valid: {', '.join(ws.square_placements())}")
+        raise bad_value(
+            "placement", settings["placement"], f"valid: {', '.join(ws.square_placements())}"
+        )
     return settings
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     """Computes every metric, then writes the study folder `out_dir` whole (or not at all)."""
     del progress, executor, workers, dask
     settings = _settings(quick, overrides)
@@ -72,19 +83,27 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
     summary = {
         "study": NAME,
         "quick": quick,
-        "parameters": {**settings, "square_m": {"x": square.x, "y": square.y},
-                       "mount_m": {"a": mango.A, "b": mango.B, "m": mango.M, "n": mango.N},
-                       "retracted_m": mango.RETRACTED, "stroke_m": mango.STROKE,
-                       "link_m": mango.L, "stated_travel_deg": np.degrees(mango.JOINT_TRAVEL)},
+        "parameters": {
+            **settings,
+            "square_m": {"x": square.x, "y": square.y},
+            "mount_m": {"a": mango.A, "b": mango.B, "m": mango.M, "n": mango.N},
+            "retracted_m": mango.RETRACTED,
+            "stroke_m": mango.STROKE,
+            "link_m": mango.L,
+            "stated_travel_deg": np.degrees(mango.JOINT_TRAVEL),
+        },
         "joint_ranges_from_strokes": _joint_ranges(),
         "mount_design": mount_design(),
-        "headline": {"placement": settings["placement"],
-                     **{f"elbow{e:+d}": _strip(headline[e]) for e in ELBOWS},
-                     "travel": {f"elbow{e:+d}": ws.travel_check(x, y, e) for e in ELBOWS},
-                     "rotation_window_deg": {f"elbow{e:+d}": _deg(ws.rotation_window(x, y, e))
-                                             for e in ELBOWS},
-                     "turned_to_fit": _turned_to_fit(square, settings["grid_points"]),
-                     **_beyond_reach(square)},
+        "headline": {
+            "placement": settings["placement"],
+            **{f"elbow{e:+d}": _strip(headline[e]) for e in ELBOWS},
+            "travel": {f"elbow{e:+d}": ws.travel_check(x, y, e) for e in ELBOWS},
+            "rotation_window_deg": {
+                f"elbow{e:+d}": _deg(ws.rotation_window(x, y, e)) for e in ELBOWS
+            },
+            "turned_to_fit": _turned_to_fit(square, settings["grid_points"]),
+            **_beyond_reach(square),
+        },
         "placements": placement_table(placements, settings["grid_points"]),
         "appendix1_path": _appendix1(),
         "provenance": provenance(),
@@ -112,7 +131,7 @@ def _joint_ranges() -> dict:
         "travel_deg": np.degrees(np.diff(mango.JOINT_LIMITS, axis=1)[:, 0]),
         "strokes_used_mm": 1e3 * mango.STROKE_LIMITS,
         "note": "θ2's upper end 180° is the fold (dead point of cylinder 2's triangle), where "
-                "its stroke bottoms out at n − m − D2 > 0, not at q2 = 0",
+        "its stroke bottoms out at n − m − D2 > 0, not at q2 = 0",
     }
 
 
@@ -122,12 +141,18 @@ def mount_design() -> dict:
     limits = mango.JOINT_LIMITS
     out = {"h_min_m": h_min, "h_max_m": h_max}
     k, p = mango.solve_mount(h_min, h_max, limits[0, 1], limits[0, 0])
-    out["joint1_from_stroke_limits"] = {"k_mm": 1e3 * k, "p_mm": 1e3 * p,
-                                        "text_mm": [1e3 * mango.A, 1e3 * mango.B]}
+    out["joint1_from_stroke_limits"] = {
+        "k_mm": 1e3 * k,
+        "p_mm": 1e3 * p,
+        "text_mm": [1e3 * mango.A, 1e3 * mango.B],
+    }
     k, p = mango.solve_mount(h_min, h_max, limits[1, 1], limits[1, 0])
     out["joint2_from_stroke_limits_h_min_0.25"] = {
-        "k_mm": 1e3 * k, "p_mm": 1e3 * p, "text_mm": [1e3 * mango.N, 1e3 * mango.M],
-        "text_folded_length_mm": 1e3 * abs(mango.N - mango.M)}
+        "k_mm": 1e3 * k,
+        "p_mm": 1e3 * p,
+        "text_mm": [1e3 * mango.N, 1e3 * mango.M],
+        "text_folded_length_mm": 1e3 * abs(mango.N - mango.M),
+    }
     k, p = mango.solve_mount(abs(mango.N - mango.M), h_max, limits[1, 1], limits[1, 0])
     out["joint2_from_stroke_limits_h_min_n_minus_m"] = {"k_mm": 1e3 * k, "p_mm": 1e3 * p}
     for j, (travel, target) in enumerate(zip(mango.JOINT_TRAVEL, mango.MOUNTS)):
@@ -136,8 +161,10 @@ def mount_design() -> dict:
             "travel_deg": np.degrees(travel),
             "theta_retracted_deg": np.degrees(best["theta_retracted"]),
             "theta_extended_deg": np.degrees(best["theta_extended"]),
-            "k_mm": 1e3 * best["k"], "p_mm": 1e3 * best["p"],
-            "distance_from_text_mm": 1e3 * best["distance"]}
+            "k_mm": 1e3 * best["k"],
+            "p_mm": 1e3 * best["p"],
+            "distance_from_text_mm": 1e3 * best["distance"],
+        }
     return out
 
 
@@ -146,10 +173,13 @@ def _beyond_reach(square: ws.Square) -> dict:
     _, r_max = ws.reach_radii(mango.JOINT_LIMITS)
     area = ws.area_beyond_radius(square, r_max)
     far = np.abs(square.corners()[:4]).max(axis=0)
-    return {"stroke_reach_m": r_max, "far_corner_distance_m": float(np.hypot(*far)),
-            "area_beyond_stroke_reach_mm2": 1e6 * area,
-            "fraction_beyond_stroke_reach": area / ((square.x[1] - square.x[0])
-                                                    * (square.y[1] - square.y[0]))}
+    return {
+        "stroke_reach_m": r_max,
+        "far_corner_distance_m": float(np.hypot(*far)),
+        "area_beyond_stroke_reach_mm2": 1e6 * area,
+        "fraction_beyond_stroke_reach": area
+        / ((square.x[1] - square.x[0]) * (square.y[1] - square.y[0])),
+    }
 
 
 def _turned_to_fit(square: ws.Square, n: int) -> dict | None:
@@ -191,9 +221,21 @@ def _appendix1() -> dict:
     t = np.linspace(0.0, 5.0, APPENDIX1_SAMPLES)
     p = ws.appendix1_path(t)
     c = _strip(ws.coverage(p[:, 0], p[:, 1], +1, max_listed=5))
-    return {"start_m": p[0], "end_m": p[-1], "elbow": +1,
-            **{k: c[k] for k in ("all_covered", "theta_range_deg", "stroke_range_mm",
-                                 "least_joint_margin_deg", "least_stroke_margin_mm")}}
+    return {
+        "start_m": p[0],
+        "end_m": p[-1],
+        "elbow": +1,
+        **{
+            k: c[k]
+            for k in (
+                "all_covered",
+                "theta_range_deg",
+                "stroke_range_mm",
+                "least_joint_margin_deg",
+                "least_stroke_margin_mm",
+            )
+        },
+    }
 
 
 def _grid_columns(x, y, headline) -> dict:
@@ -229,19 +271,25 @@ def _plot_square(path: Path, square, settings, x, y, headline) -> None:
                 if np.nanmin(values) < level < np.nanmax(values):
                     cs = ax.contour(x, y, values, levels=[level], colors="k", linestyles=style)
                     ax.clabel(cs, fmt=f"θ{j + 1} = {level:.2f}°", fontsize=7)
-        ax.contour(x, y, headline[e]["covered"].astype(float), levels=[0.5], colors="gold",
-                   linewidths=2.0)
+        ax.contour(
+            x, y, headline[e]["covered"].astype(float), levels=[0.5], colors="gold", linewidths=2.0
+        )
         ax.plot(route[:, 0], route[:, 1], "m-", lw=1.5, label="Appendix 1 path")
         ax.plot(*square.corners().T, "k-", lw=0.8)
         c = headline[e]
-        ax.set_title(f"elbow {e:+d}, θ ranges {np.round(c['limits_deg'], 2).tolist()}°\n"
-                     f"covered {c['covered_fraction']:.2%} of {c['points']} points", fontsize=9)
+        ax.set_title(
+            f"elbow {e:+d}, θ ranges {np.round(c['limits_deg'], 2).tolist()}°\n"
+            f"covered {c['covered_fraction']:.2%} of {c['points']} points",
+            fontsize=9,
+        )
         ax.set_xlabel("x0 [m]")
         ax.set_aspect("equal")
         ax.legend(fontsize=8, loc="lower right")
     axes[0].set_ylabel("y0 [m]")
-    fig.suptitle(f"ManGo over the square {settings['placement']} "
-                 f"({settings['grid_points']}² grid); gold: covered region boundary")
+    fig.suptitle(
+        f"ManGo over the square {settings['placement']} "
+        f"({settings['grid_points']}² grid); gold: covered region boundary"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -256,9 +304,14 @@ def _plot_base_frame(path: Path, placements, summary) -> None:
         ok = ws.coverage(x, y, e)["covered"].astype(float)
         ax.contourf(x, y, ok, levels=[0.5, 1.5], colors=[colours[e]], alpha=0.25)
         ax.contour(x, y, ok, levels=[0.5], colors=[colours[e]], linewidths=1.0)
-        ax.plot([], [], color=colours[e], lw=6, alpha=0.4,
-                label=f"elbow {e:+d}: θ in "
-                f"{np.round(np.degrees(mango.joint_limits(e)), 1).tolist()}°")
+        ax.plot(
+            [],
+            [],
+            color=colours[e],
+            lw=6,
+            alpha=0.4,
+            label=f"elbow {e:+d}: θ in {np.round(np.degrees(mango.joint_limits(e)), 1).tolist()}°",
+        )
     ax.add_patch(plt.Circle((0, 0), mango.REACH_MAX, fill=False, ls=":", color="k"))
     for name, square in placements.items():
         if name.startswith("outside"):
@@ -269,14 +322,21 @@ def _plot_base_frame(path: Path, placements, summary) -> None:
         psi = np.radians(turned["psi_deg"])
         corners = placements[summary["headline"]["placement"]].corners()
         rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
-        ax.plot(*(corners @ rot.T).T, "g--", lw=1.2,
-                label=f"{summary['headline']['placement']} turned ψ = {turned['psi_deg']:.2f}°")
+        ax.plot(
+            *(corners @ rot.T).T,
+            "g--",
+            lw=1.2,
+            label=f"{summary['headline']['placement']} turned ψ = {turned['psi_deg']:.2f}°",
+        )
     ax.plot(0, 0, "k+", ms=10)
     ax.set_aspect("equal")
     ax.set_xlabel("x0 [m]")
     ax.set_ylabel("y0 [m]")
-    ax.set_title("Points the as-built arm (+1) and its mirror image (−1) reach\n"
-                 "within the strokes' joint ranges, and the candidate squares", fontsize=10)
+    ax.set_title(
+        "Points the as-built arm (+1) and its mirror image (−1) reach\n"
+        "within the strokes' joint ranges, and the candidate squares",
+        fontsize=10,
+    )
     ax.legend(fontsize=8, loc="lower left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -325,20 +385,25 @@ def claims(summary: dict) -> list[ClaimResult]:
         f"{h['fraction_beyond_stroke_reach']:.2%} of the square, out of reach at any turn)."
     )
     if turned is not None:
-        ours += (f" Turned by ψ = {turned['psi_deg']:.2f}° joint 1 fits (least margin "
-                 f"{turned['least_joint_margin_deg'][0]:.2f}°); {turned['covered_fraction']:.2%} "
-                 "covered.")
+        ours += (
+            f" Turned by ψ = {turned['psi_deg']:.2f}° joint 1 fits (least margin "
+            f"{turned['least_joint_margin_deg'][0]:.2f}°); {turned['covered_fraction']:.2%} "
+            "covered."
+        )
     return [
         ClaimResult(
             claim="C6",
             ours=ours,
             holds=bool(stroke_ok and travel_ok),
-            links=[f"{NAME}/workspace_square.png", f"{NAME}/workspace_base_frame.png",
-                   f"{NAME}/summary.json"],
+            links=[
+                f"{NAME}/workspace_square.png",
+                f"{NAME}/workspace_base_frame.png",
+                f"{NAME}/summary.json",
+            ],
             note="The text's mount does not match its own travel figures: (21) with a, b and "
-                 "q1 ∈ [0, 150] mm gives 89.89° (not 95°); n − m = 256.89 mm > D2 = 250 mm, so "
-                 "cylinder 2 never retracts fully and θ2 stops at the fold (180°), 131.56°. "
-                 "The square's place against the mount is not stated; the headline is the one "
-                 "Appendix 1's path crosses (other readings in summary.json, 'placements').",
+            "q1 ∈ [0, 150] mm gives 89.89° (not 95°); n − m = 256.89 mm > D2 = 250 mm, so "
+            "cylinder 2 never retracts fully and θ2 stops at the fold (180°), 131.56°. "
+            "The square's place against the mount is not stated; the headline is the one "
+            "Appendix 1's path crosses (other readings in summary.json, 'placements').",
         )
     ]

@@ -35,27 +35,40 @@ QUICK_FREQUENCIES_HZ = (0.25, 0.5)
 
 
 def case(params: dict) -> CaseResult:
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     entry = get_scenario(SCENARIO)
     overrides = json.loads(params["overrides"])
-    overrides.update({
-        "breathing.amplitude": params["amplitude_mm"] * 1e-3,
-        "breathing.frequency": params["frequency_hz"],
-        "force_control.enabled": params["mode"] != "position",
-        "force_control.velocity_sensor": "relative" if params["mode"].endswith("relative") else "tool",
-    })
+    overrides.update(
+        {
+            "breathing.amplitude": params["amplitude_mm"] * 1e-3,
+            "breathing.frequency": params["frequency_hz"],
+            "force_control.enabled": params["mode"] != "position",
+            "force_control.velocity_sensor": "relative"
+            if params["mode"].endswith("relative")
+            else "tool",
+        }
+    )
     scenario = entry.load(overrides)
     run, _ = entry.simulate(scenario)
-    metrics = force_tracking(run.t, run.contact[:, 4], scenario.force_control.desired_force,
-                             run.plan.traverse_window)
+    metrics = force_tracking(
+        run.t, run.contact[:, 4], scenario.force_control.desired_force, run.plan.traverse_window
+    )
     series = {"t": run.t, "f_normal": run.contact[:, 4], "tool_d": run.tool_joint[:, 0]}
     return CaseResult(metrics=metrics, series=series)
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
-    from diagrams import get_scenario
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
+    from workbench.diagrams import get_scenario
     from workbench.scenario_io import scenario_to_dict
 
     settings = dict(overrides or {})
@@ -64,9 +77,17 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
     frequencies = QUICK_FREQUENCIES_HZ if quick else FREQUENCIES_HZ
     space = Grid(mode=list(MODES), amplitude_mm=list(amplitudes), frequency_hz=list(frequencies))
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(case, space, tmp, executor=executor, workers=workers, dask=dask,
-                           fixed={"overrides": json.dumps(settings)}, progress=progress,
-                           label=NAME)
+        result = run_sweep(
+            case,
+            space,
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed={"overrides": json.dumps(settings)},
+            progress=progress,
+            label=NAME,
+        )
         if result.failed():
             raise RuntimeError(f"{NAME}: {result.summary()}: {result.failed()[0].error}")
         _plots(tmp, result, amplitudes, frequencies, scenario)
@@ -75,8 +96,11 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
             "quick": quick,
             "scenario": SCENARIO,
             "parameters": scenario_to_dict(scenario),
-            "swept": {"mode": list(MODES), "amplitude_mm": list(amplitudes),
-                      "frequency_hz": list(frequencies)},
+            "swept": {
+                "mode": list(MODES),
+                "amplitude_mm": list(amplitudes),
+                "frequency_hz": list(frequencies),
+            },
             "cases": [
                 {**{k: v for k, v in r.params.items() if k != "overrides"}, **r.metrics}
                 for r in result.records
@@ -105,8 +129,11 @@ def _plots(folder: Path, result, amplitudes, frequencies, scenario) -> None:
         ax.set_xticks(range(len(frequencies)), [f"{f:g}" for f in frequencies])
         ax.set_yticks(range(len(amplitudes)), [f"{a:g}" for a in amplitudes])
         ax.set_xlabel("breathing frequency [Hz]")
-        label = {"position": "position control", "position_force": "position–force, tool sensor",
-                 "position_force_relative": "position–force, relative sensor"}[mode]
+        label = {
+            "position": "position control",
+            "position_force": "position–force, tool sensor",
+            "position_force_relative": "position–force, relative sensor",
+        }[mode]
         ax.set_title(f"{label}: max |f − f_d|/f_d", fontsize=10)
         fig.colorbar(image, ax=ax)
     axes[0].set_ylabel("breathing amplitude [mm]")
@@ -119,8 +146,12 @@ def _plots(folder: Path, result, amplitudes, frequencies, scenario) -> None:
     for r in result.records:
         if r.params["amplitude_mm"] == a and r.params["frequency_hz"] == f:
             ax.plot(r.series["t"], r.series["f_normal"], label=r.params["mode"].replace("_", "–"))
-    ax.axhline(scenario.force_control.desired_force, color="k", ls=":",
-               label=f"f_d = {scenario.force_control.desired_force:g} N")
+    ax.axhline(
+        scenario.force_control.desired_force,
+        color="k",
+        ls=":",
+        label=f"f_d = {scenario.force_control.desired_force:g} N",
+    )
     ax.set_title(f"Normal force with breathing {a:g} mm at {f:g} Hz", fontsize=10)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("F_n [N]")

@@ -25,7 +25,9 @@ from workbench.outputs import atomic_directory, provenance, write_json
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "puma-force"
-DESCRIPTION = "1.2.9: position vs position-force control, 7 knots, h = 5 mm (Fig. 1.18-1.21), claim C2"
+DESCRIPTION = (
+    "1.2.9: position vs position-force control, 7 knots, h = 5 mm (Fig. 1.18-1.21), claim C2"
+)
 SCENARIO = "puma-sphere-force"
 MODES = ("position", "position_force")
 MODELS = ("kelvin_voigt", "hydroelastic")
@@ -40,7 +42,7 @@ QUICK_MODELS = ("kelvin_voigt",)
 
 def case(params: dict) -> CaseResult:
     """One run of the scenario; module-level so sweep workers can import it."""
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     entry = get_scenario(SCENARIO)
     overrides = json.loads(params["overrides"])
@@ -71,17 +73,34 @@ def case(params: dict) -> CaseResult:
     return CaseResult(metrics=metrics, series=series)
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     settings = {**(QUICK if quick else {}), **(overrides or {})}
     models = QUICK_MODELS if quick else MODELS
     space = Grid(mode=list(MODES), contact_model=list(models))
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(case, space, tmp, executor=executor, workers=workers, dask=dask,
-                           fixed={"overrides": json.dumps(settings)}, progress=progress, label=NAME)
+        result = run_sweep(
+            case,
+            space,
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed={"overrides": json.dumps(settings)},
+            progress=progress,
+            label=NAME,
+        )
         failed = result.failed()
         if failed:
             raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
@@ -106,8 +125,9 @@ def _plots(folder: Path, records: dict, scenario, models) -> None:
     import matplotlib.pyplot as plt
 
     f_d = scenario.force_control.desired_force
-    fig, axes = plt.subplots(len(models), 1, figsize=(10, 3.2 * len(models) + 0.5), sharex=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(models), 1, figsize=(10, 3.2 * len(models) + 0.5), sharex=True, squeeze=False
+    )
     axes = axes[:, 0]
     for ax, model in zip(axes, models):
         for mode in MODES:
@@ -115,10 +135,18 @@ def _plots(folder: Path, records: dict, scenario, models) -> None:
             ax.plot(s["t"], s["f_normal"], label=mode.replace("_", "–") + " control")
         ax.axhline(f_d, color="k", ls=":", label=f"f_d = {f_d:g} N")
         m = records[f"position/{model}"].metrics
-        ax.axvspan(m["window_start_s"], m["window_end_s"], color="tab:green", alpha=0.08,
-                   label="error window")
-        ax.set_title(f"{model}: normal force, {scenario.path.knots} knots, "
-                     f"h = {scenario.path.depth * 1e3:g} mm (cf. Fig. 1.21)", fontsize=10)
+        ax.axvspan(
+            m["window_start_s"],
+            m["window_end_s"],
+            color="tab:green",
+            alpha=0.08,
+            label="error window",
+        )
+        ax.set_title(
+            f"{model}: normal force, {scenario.path.knots} knots, "
+            f"h = {scenario.path.depth * 1e3:g} mm (cf. Fig. 1.21)",
+            fontsize=10,
+        )
         ax.set_ylabel("F_n [N]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
@@ -134,8 +162,9 @@ def _plots(folder: Path, records: dict, scenario, models) -> None:
         axes[1].plot(s["t"], s["tool_d_dot"] * 1e3, label=model)
     axes[0].set_ylabel("tool joint d [mm]")
     axes[1].set_ylabel("ḋ [mm/s]")
-    axes[0].set_title("Tool (7th) joint under position–force control (cf. Fig. 1.18–1.19)",
-                      fontsize=10)
+    axes[0].set_title(
+        "Tool (7th) joint under position–force control (cf. Fig. 1.18–1.19)", fontsize=10
+    )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)

@@ -100,17 +100,26 @@ def loop_constants(scenario) -> dict[str, float]:
     }
 
 
-def predictions(k_pf: float, k_vf: float, constants: dict, f_start: float, f_desired: float,
-                record: float) -> dict[str, float]:
+def predictions(
+    k_pf: float, k_vf: float, constants: dict, f_start: float, f_desired: float, record: float
+) -> dict[str, float]:
     """The closed forms and the discrete model's step metrics for one gain pair."""
     zeta = k_vf / (2.0 * math.sqrt(k_pf))
     zeta_eff = effective_damping_ratio(k_pf, k_vf, **constants)
     tau = constants["damping"] / constants["stiffness"]
     w_eq, zeta_eq = discrete_equivalent_loop(k_pf, k_vf, **constants)
-    out = {"zeta_eff": zeta_eff, "zeta_eq": zeta_eq, "omega_eq": w_eq,
-           "t_s_critical_theory": critical_settling_time(k_pf)}
-    forms = {"nominal": (k_pf, zeta, 0.0), "zeff": (k_pf, zeta_eff, 0.0),
-             "zeff_zero": (k_pf, zeta_eff, tau), "zeq_zero": (w_eq**2, zeta_eq, tau)}
+    out = {
+        "zeta_eff": zeta_eff,
+        "zeta_eq": zeta_eq,
+        "omega_eq": w_eq,
+        "t_s_critical_theory": critical_settling_time(k_pf),
+    }
+    forms = {
+        "nominal": (k_pf, zeta, 0.0),
+        "zeff": (k_pf, zeta_eff, 0.0),
+        "zeff_zero": (k_pf, zeta_eff, tau),
+        "zeq_zero": (w_eq**2, zeta_eq, tau),
+    }
     for key, (k, z, t) in forms.items():
         if z > 0 and math.isfinite(z):
             m = second_order_step_metrics(k, z, t)
@@ -118,8 +127,9 @@ def predictions(k_pf: float, k_vf: float, constants: dict, f_start: float, f_des
             m = {"overshoot": math.sqrt(1.0 + t * t * k), "settling_time": math.inf}
         out[f"overshoot_{key}"], out[f"t_s_{key}"] = m["overshoot"], m["settling_time"]
     steps = int(round(record / constants["time_step"]))
-    f = discrete_force_step(k_pf, k_vf, f_start=f_start, f_desired=f_desired, num_steps=steps,
-                            **constants)
+    f = discrete_force_step(
+        k_pf, k_vf, f_start=f_start, f_desired=f_desired, num_steps=steps, **constants
+    )
     t = np.arange(steps + 1) * constants["time_step"]
     m = step_response(t, f, f_desired, 0.0)
     out["overshoot_discrete"] = m["overshoot"]
@@ -129,21 +139,29 @@ def predictions(k_pf: float, k_vf: float, constants: dict, f_start: float, f_des
 
 def case(params: dict) -> CaseResult:
     """One force step; module-level so sweep workers can import it."""
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     entry = get_scenario(SCENARIO)
     overrides = json.loads(params["overrides"])
     k_pf, zeta = float(params["k_pf"]), float(params["zeta"])
     k_vf = zeta * 2.0 * math.sqrt(k_pf)
-    overrides.update({"force_control.k_pf": k_pf, "force_control.k_vf": k_vf,
-                      "contact.damping": float(params["tissue_damping"])})
+    overrides.update(
+        {
+            "force_control.k_pf": k_pf,
+            "force_control.k_vf": k_vf,
+            "contact.damping": float(params["tissue_damping"]),
+        }
+    )
     scenario = entry.load(overrides)
     constants = loop_constants(scenario)
     f_d = scenario.force_control.desired_force
     # Size the record from the discrete model (started from ≈ c·h), so slow loops settle too.
     guess = predictions(k_pf, k_vf, constants, 10.0, f_d, RECORD_MAX)["t_s_discrete"]
-    record = RECORD_MAX if not math.isfinite(guess) else min(
-        RECORD_MAX, max(RECORD_MIN, RECORD_FACTOR * guess))
+    record = (
+        RECORD_MAX
+        if not math.isfinite(guess)
+        else min(RECORD_MAX, max(RECORD_MIN, RECORD_FACTOR * guess))
+    )
     t_switch = scenario.force_control.switch_time
     overrides.update({"duration": t_switch + record, "path.dwell_time": t_switch + record})
     scenario = entry.load(overrides)
@@ -157,18 +175,29 @@ def case(params: dict) -> CaseResult:
     measured = step_response(run.t, f_n, f_d, t_step)
     # A response still outside the band at the record's end: t_s = ∞ (NaN marks a failed case).
     t_s = measured["settling_time"]
-    metrics = {"k_vf": k_vf, "f_start_N": f_start, "switch_time_s": t_step, "record_s": record,
-               "overshoot": measured["overshoot"], "t_s": math.inf if math.isnan(t_s) else t_s,
-               "steady_error_rel": measured["steady_error_rel"]}
+    metrics = {
+        "k_vf": k_vf,
+        "f_start_N": f_start,
+        "switch_time_s": t_step,
+        "record_s": record,
+        "overshoot": measured["overshoot"],
+        "t_s": math.inf if math.isnan(t_s) else t_s,
+        "steady_error_rel": measured["steady_error_rel"],
+    }
     metrics.update(predictions(k_pf, k_vf, constants, f_start, f_d, float(run.t[-1] - t_step)))
-    model = discrete_force_step(k_pf, k_vf, f_start=f_start, f_desired=f_d,
-                                num_steps=len(run.t) - 1 - i0, **constants)
+    model = discrete_force_step(
+        k_pf, k_vf, f_start=f_start, f_desired=f_d, num_steps=len(run.t) - 1 - i0, **constants
+    )
     metrics["max_dev_discrete_N"] = float(np.max(np.abs(f_n[i0:] - model)))
     metrics["real_time_factor"] = float(run.t[-1] / run.wall_time)
     in_arm = run.t >= t_switch - 0.05
-    series = {"t": run.t[in_arm] - t_step, "f_normal": f_n[in_arm],
-              "tool_d": run.tool_joint[in_arm, 0], "tool_force": run.tool_force[in_arm],
-              "mode": run.mode[in_arm]}
+    series = {
+        "t": run.t[in_arm] - t_step,
+        "f_normal": f_n[in_arm],
+        "tool_d": run.tool_joint[in_arm, 0],
+        "tool_force": run.tool_force[in_arm],
+        "mode": run.mode[in_arm],
+    }
     return CaseResult(metrics=metrics, series=series)
 
 
@@ -186,18 +215,34 @@ def _cases(quick: bool, tissue_damping: float) -> tuple[list[dict], list[str]]:
     return cases, ids
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
-    from diagrams import get_scenario
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
+    from workbench.diagrams import get_scenario
     from workbench.scenario_io import scenario_to_dict
 
     settings = {**STEP, **(overrides or {})}
     scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
     cases, ids = _cases(quick, scenario.contact.damping)
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(case, CaseList(cases, ids), tmp, executor=executor, workers=workers,
-                           dask=dask, fixed={"overrides": json.dumps(settings)},
-                           progress=progress, label=NAME)
+        result = run_sweep(
+            case,
+            CaseList(cases, ids),
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed={"overrides": json.dumps(settings)},
+            progress=progress,
+            label=NAME,
+        )
         failed = result.failed()
         if failed:
             raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
@@ -209,9 +254,10 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
         k_v = scenario.contact.damping
         groups = {
             "kpf_sweep": [x["id"] for x in rows if x["zeta"] == 1.0 and x["tissue_damping"] == k_v],
-            "zeta_sweeps": {f"{k:g}": [x["id"] for x in rows if x["k_pf"] == k
-                                       and x["tissue_damping"] == k_v]
-                            for k in (QUICK_ZETA_K_PF if quick else ZETA_K_PF)},
+            "zeta_sweeps": {
+                f"{k:g}": [x["id"] for x in rows if x["k_pf"] == k and x["tissue_damping"] == k_v]
+                for k in (QUICK_ZETA_K_PF if quick else ZETA_K_PF)
+            },
             "undamped_tissue": [x["id"] for x in rows if x["tissue_damping"] != k_v],
         }
         by_id = {x["id"]: x for x in rows}
@@ -244,8 +290,11 @@ def fastest_non_oscillating(rows: list[dict], limit: float = OVERSHOOT_LIMIT) ->
     strict = [r for r in rows if r["overshoot"] == 0.0 and math.isfinite(r["t_s"])]
     best_strict = min(strict, key=lambda r: r["t_s"]) if strict else None
     return {
-        "zeta": best["zeta"], "zeta_eff": best["zeta_eff"], "zeta_eq": best["zeta_eq"],
-        "t_s": best["t_s"], "overshoot": best["overshoot"],
+        "zeta": best["zeta"],
+        "zeta_eff": best["zeta_eff"],
+        "zeta_eq": best["zeta_eq"],
+        "t_s": best["t_s"],
+        "overshoot": best["overshoot"],
         "t_s_at_zeta_1": next((r["t_s"] for r in rows if r["zeta"] == 1.0), None),
         "zeta_no_overshoot": best_strict["zeta"] if best_strict else None,
         "t_s_no_overshoot": best_strict["t_s"] if best_strict else None,
@@ -280,9 +329,12 @@ def _plots(folder: Path, records: dict, rows: dict, groups: dict, scenario) -> N
     axes[1].set_ylabel("(F_n − F_0)/(f_d − F_0)")
     axes[1].set_xlim(0, 15)
     k_v, k_p = scenario.contact.damping, scenario.contact.stiffness
-    fig.suptitle(f"Force step {rows[sweep[0]]['f_start_N']:.2f} → {f_d:g} N, k_vf = 2√k_pf, "
-                 f"Kelvin–Voigt k_p = {k_p:g} N/m, k_v = {k_v:g} N·s/m, h = "
-                 f"{scenario.time_step * 1e3:g} ms (cf. Fig. 1.20)", fontsize=10)
+    fig.suptitle(
+        f"Force step {rows[sweep[0]]['f_start_N']:.2f} → {f_d:g} N, k_vf = 2√k_pf, "
+        f"Kelvin–Voigt k_p = {k_p:g} N/m, k_v = {k_v:g} N·s/m, h = "
+        f"{scenario.time_step * 1e3:g} ms (cf. Fig. 1.20)",
+        fontsize=10,
+    )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
@@ -296,14 +348,28 @@ def _plots(folder: Path, records: dict, rows: dict, groups: dict, scenario) -> N
     ax.loglog(kk, [critical_settling_time(v) for v in kk], "k-", label="(13), ζ = 1: 5.83/√k_pf")
     ax.loglog(k, [rows[i]["t_s_zeff"] for i in sweep], "C1--", label="2nd order at ζ_eff")
     ax.loglog(k, [rows[i]["t_s_discrete"] for i in sweep], "C2:", label="1-DOF discrete model")
-    ax.loglog(k, [rows[i]["t_s"] for i in sweep], "C0o",
-              label=f"PUMA, k_v = {scenario.contact.damping:g} N·s/m")
+    ax.loglog(
+        k,
+        [rows[i]["t_s"] for i in sweep],
+        "C0o",
+        label=f"PUMA, k_v = {scenario.contact.damping:g} N·s/m",
+    )
     bare = sorted(groups["undamped_tissue"], key=lambda i: rows[i]["k_pf"])
     if bare:
-        ax.loglog([rows[i]["k_pf"] for i in bare], [rows[i]["t_s"] for i in bare], "C3s",
-                  mfc="none", label=f"PUMA, k_v = {rows[bare[0]]['tissue_damping']:g}")
-        ax.loglog([rows[i]["k_pf"] for i in bare], [rows[i]["t_s_zeff"] for i in bare], "C3--",
-                  lw=0.8, label=f"2nd order at ζ_eff, k_v = {rows[bare[0]]['tissue_damping']:g}")
+        ax.loglog(
+            [rows[i]["k_pf"] for i in bare],
+            [rows[i]["t_s"] for i in bare],
+            "C3s",
+            mfc="none",
+            label=f"PUMA, k_v = {rows[bare[0]]['tissue_damping']:g}",
+        )
+        ax.loglog(
+            [rows[i]["k_pf"] for i in bare],
+            [rows[i]["t_s_zeff"] for i in bare],
+            "C3--",
+            lw=0.8,
+            label=f"2nd order at ζ_eff, k_v = {rows[bare[0]]['tissue_damping']:g}",
+        )
     ax.set_xlabel("k_pf [1/s²]")
     ax.set_ylabel("2 % settling time [s]")
     ax.set_title("Settling time of the force step, k_vf = 2√k_pf", fontsize=10)
@@ -319,16 +385,29 @@ def _plots(folder: Path, records: dict, rows: dict, groups: dict, scenario) -> N
     for n, (key, ids) in enumerate(groups["zeta_sweeps"].items()):
         ids = sorted(ids, key=lambda i: rows[i]["zeta"])
         c, k_pf, f_start = f"C{n}", float(key), rows[ids[0]]["f_start_N"]
-        curves = [predictions(k_pf, z * 2 * math.sqrt(k_pf), constants, f_start, f_d, RECORD_MAX)
-                  for z in fine]
+        curves = [
+            predictions(k_pf, z * 2 * math.sqrt(k_pf), constants, f_start, f_d, RECORD_MAX)
+            for z in fine
+        ]
         for ax, metric, scale in ((axes[0], "overshoot", 100.0), (axes[1], "t_s", 1.0)):
-            ax.plot([rows[i]["zeta"] for i in ids], [rows[i][metric] * scale for i in ids],
-                    c + "o", label=f"PUMA, k_pf = {key}")
-            for form, style, what in (("discrete", "-", "1-DOF discrete model"),
-                                      ("zeff", "--", "2nd order at ζ_eff"),
-                                      ("nominal", ":", "(13) at nominal ζ")):
-                ax.plot(fine, [p[f"{metric}_{form}"] * scale for p in curves], c + style, lw=1,
-                        label=f"{what}, k_pf = {key}")
+            ax.plot(
+                [rows[i]["zeta"] for i in ids],
+                [rows[i][metric] * scale for i in ids],
+                c + "o",
+                label=f"PUMA, k_pf = {key}",
+            )
+            for form, style, what in (
+                ("discrete", "-", "1-DOF discrete model"),
+                ("zeff", "--", "2nd order at ζ_eff"),
+                ("nominal", ":", "(13) at nominal ζ"),
+            ):
+                ax.plot(
+                    fine,
+                    [p[f"{metric}_{form}"] * scale for p in curves],
+                    c + style,
+                    lw=1,
+                    label=f"{what}, k_pf = {key}",
+                )
     axes[0].axhline(OVERSHOOT_LIMIT * 100, color="k", lw=0.8, label="2 %")
     axes[0].set_ylabel("overshoot [% of step]")
     axes[0].set_ylim(-1, 40)
@@ -367,14 +446,19 @@ def claims(summary: dict) -> list[ClaimResult]:
         f"with k_vf = 2√k_pf (k_pf {min(r['k_pf'] for r in sweep):g}–"
         f"{max(r['k_pf'] for r in sweep):g}) no case overshoots (max "
         f"{max(r['overshoot'] for r in sweep):.1%}), ζ_eq = {min(zeq):.2f}–{max(zeq):.2f}, "
-        f"and t_s is {min(ratios):.2f}–{max(ratios):.2f}× (13)'s 5.83/√k_pf")
+        f"and t_s is {min(ratios):.2f}–{max(ratios):.2f}× (13)'s 5.83/√k_pf"
+    )
     return [
         ClaimResult(
             claim="C4",
             ours="; ".join(parts),
             holds=bool(holds),
-            links=[f"{NAME}/zeta_sweep.png", f"{NAME}/settling_vs_kpf.png",
-                   f"{NAME}/force_responses.png", f"{NAME}/summary.json"],
+            links=[
+                f"{NAME}/zeta_sweep.png",
+                f"{NAME}/settling_vs_kpf.png",
+                f"{NAME}/force_responses.png",
+                f"{NAME}/summary.json",
+            ],
             note="C4 is true of (13) itself, but the loop as built is damped more than k_vf "
             "says: the tissue's k_v·ẋ in f_e adds k_pf·k_v/k_p, the sampled (one-step-old) "
             "f_e adds ≈ h·k_p/m = 26.7 1/s, so ζ_eff = (k_vf + k_pf·k_v/k_p + h·k_p/m)/"

@@ -35,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams import get_scenario
 from workbench.claims import ClaimResult
+from workbench.diagrams import get_scenario
 from workbench.knot_error import (
     chord_mean_sag,
     knot_passage_times,
@@ -103,8 +103,9 @@ def simulate_case(params: dict) -> CaseResult:
     """Sweep case: one traverse with n = params["n"] segments; metrics and the force series."""
     extra = dict(params.get("overrides") or [])
     entry = get_scenario(SCENARIO)
-    scenario = entry.load({**case_overrides(params["n"], params["model"], params["friction"]),
-                           **extra})
+    scenario = entry.load(
+        {**case_overrides(params["n"], params["model"], params["friction"]), **extra}
+    )
     run, _ = entry.simulate(scenario, progress=False)
     metrics = case_metrics(run, scenario)
     series = {"t": run.t, "f_normal": run.contact[:, 4], "f_friction": run.contact[:, 5]}
@@ -190,12 +191,22 @@ def _hydroelastic_prediction(scenario, x1: float, mean_sag: float) -> tuple[floa
     surface = make_surface(scenario.path.surface)
     h = scenario.path.depth
     F_h = static_normal_force(surface, scenario.contact, h)
-    return (static_normal_force(surface, scenario.contact, h + x1) - F_h,
-            static_normal_force(surface, scenario.contact, h + mean_sag) - F_h)
+    return (
+        static_normal_force(surface, scenario.contact, h + x1) - F_h,
+        static_normal_force(surface, scenario.contact, h + mean_sag) - F_h,
+    )
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     """Runs the sweep and writes the study folder `out_dir` whole (or not at all)."""
     segments = QUICK_SEGMENTS if quick else SEGMENTS
     groups = [g for g in GROUPS if not quick or g[0] in QUICK_GROUPS]
@@ -206,17 +217,29 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
             ids.append(f"{group}_n{n:02d}")
     fixed = {"overrides": [[k, v] for k, v in (overrides or {}).items()]}
     # Bad input fails here, before any worker starts: the coarsest case of each group.
-    for group, model, friction in groups:
-        get_scenario(SCENARIO).check({**case_overrides(segments[0], model, friction),
-                                      **(overrides or {})})
+    for _, model, friction in groups:
+        get_scenario(SCENARIO).check(
+            {**case_overrides(segments[0], model, friction), **(overrides or {})}
+        )
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(simulate_case, CaseList(cases, ids=ids), tmp, executor=executor,
-                           workers=workers, dask=dask, fixed=fixed, progress=progress,
-                           label=NAME, keep_series=True)
+        result = run_sweep(
+            simulate_case,
+            CaseList(cases, ids=ids),
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed=fixed,
+            progress=progress,
+            label=NAME,
+            keep_series=True,
+        )
         failed = result.failed()
         if failed:
-            raise RuntimeError(f"{NAME}: {result.summary()}; first: {failed[0].id}: "
-                               f"{failed[0].error} (see errors.txt)")
+            raise RuntimeError(
+                f"{NAME}: {result.summary()}; first: {failed[0].id}: "
+                f"{failed[0].error} (see errors.txt)"
+            )
         table = compare(result, segments, groups)
         write_csv(tmp / "knot_sweep.csv", _table_columns(table))
         _plots(tmp, result, table, groups)
@@ -233,8 +256,9 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
             "knot_force_fit_s": {"gap": KNOT_GAP, "width": KNOT_WIDTH},
             "tolerance": TOLERANCE,
             "parameters": {
-                g: scenario_to_dict(entry.load({**case_overrides(segments[0], m, f),
-                                                **(overrides or {})}))
+                g: scenario_to_dict(
+                    entry.load({**case_overrides(segments[0], m, f), **(overrides or {})})
+                )
                 for g, m, f in groups
             },
             "cases": table,
@@ -261,11 +285,14 @@ def compare(result, segments: list[int], groups) -> dict:
             for key in ("peak_error_N", "peak_error_over_knots_N", "mean_error_N"):
                 row[key.replace("_N", "_ratio")] = row[key] / ref[key]
             row["deviation_ratio_over_knots_vs_m"] = relative_deviation(
-                row["peak_error_over_knots_ratio"], row["m_ratio"])
+                row["peak_error_over_knots_ratio"], row["m_ratio"]
+            )
             row["deviation_ratio_peak_vs_m"] = relative_deviation(
-                row["peak_error_ratio"], row["m_ratio"])
+                row["peak_error_ratio"], row["m_ratio"]
+            )
             row["deviation_ratio_over_knots_vs_prediction"] = relative_deviation(
-                row["peak_error_over_knots_ratio"], row["predicted_ratio"])
+                row["peak_error_over_knots_ratio"], row["predicted_ratio"]
+            )
         table[group] = {str(n): row for n, row in rows.items()}
     return table
 
@@ -281,19 +308,38 @@ def aggregate(table: dict, groups) -> dict:
             i = int(np.argmax(np.abs(values)))
             return {"value": float(values[i]), "segments": int(rows[i]["segments"])}
 
-        out[group] = {key: worst(key) for key in (
-            "deviation_peak", "deviation_peak_over_knots", "deviation_mean",
-            "deviation_ratio_over_knots_vs_m", "deviation_ratio_peak_vs_m",
-            "deviation_ratio_over_knots_vs_prediction")}
+        out[group] = {
+            key: worst(key)
+            for key in (
+                "deviation_peak",
+                "deviation_peak_over_knots",
+                "deviation_mean",
+                "deviation_ratio_over_knots_vs_m",
+                "deviation_ratio_peak_vs_m",
+                "deviation_ratio_over_knots_vs_prediction",
+            )
+        }
     return out
 
 
 def _table_columns(table: dict) -> dict[str, np.ndarray]:
-    keys = ["segments", "predicted_error_N", "predicted_error_text_N", "peak_error_N",
-            "peak_error_over_knots_N", "knot_force_mean_N", "mean_error_N",
-            "predicted_mean_error_N", "m_ratio", "predicted_ratio", "peak_error_ratio",
-            "peak_error_over_knots_ratio", "deviation_peak", "deviation_peak_over_knots",
-            "deviation_ratio_over_knots_vs_m"]
+    keys = [
+        "segments",
+        "predicted_error_N",
+        "predicted_error_text_N",
+        "peak_error_N",
+        "peak_error_over_knots_N",
+        "knot_force_mean_N",
+        "mean_error_N",
+        "predicted_mean_error_N",
+        "m_ratio",
+        "predicted_ratio",
+        "peak_error_ratio",
+        "peak_error_over_knots_ratio",
+        "deviation_peak",
+        "deviation_peak_over_knots",
+        "deviation_ratio_over_knots_vs_m",
+    ]
     rows = [(g, r) for g, group in table.items() for r in group.values()]
     groups = sorted(table)
     cols = {"group": np.array([groups.index(g) for g, _ in rows], dtype=float)}
@@ -318,26 +364,53 @@ def _plots(folder: Path, result, table: dict, groups) -> None:
         rows = list(table[group].values())
         n = [r["segments"] for r in rows]
         color = f"C{k}"
-        ax.plot(n, [r["peak_error_N"] for r in rows], "o", color=color, mfc="none",
-                label=f"simulated peak F_n − c·h ({_group_label(group, groups)})")
-        ax.plot(n, [r["peak_error_over_knots_N"] for r in rows], "s", color=color, ms=4,
-                label=f"simulated peak − knot force ({_group_label(group, groups)})")
+        ax.plot(
+            n,
+            [r["peak_error_N"] for r in rows],
+            "o",
+            color=color,
+            mfc="none",
+            label=f"simulated peak F_n − c·h ({_group_label(group, groups)})",
+        )
+        ax.plot(
+            n,
+            [r["peak_error_over_knots_N"] for r in rows],
+            "s",
+            color=color,
+            ms=4,
+            label=f"simulated peak − knot force ({_group_label(group, groups)})",
+        )
         if group == "hydro":
-            ax.plot(n, [r["predicted_error_N"] for r in rows], "-", color=color,
-                    label="(7) with the hydroelastic F(δ): F(h + x1) − F(h)")
+            ax.plot(
+                n,
+                [r["predicted_error_N"] for r in rows],
+                "-",
+                color=color,
+                label="(7) with the hydroelastic F(δ): F(h + x1) − F(h)",
+            )
     first = list(table[groups[0][0]].values())
     n = [r["segments"] for r in first]
-    ax.plot(n, [r["predicted_error_linear_N"] for r in first], "k-",
-            label="(7): c·x1, x1 = (R − h)(1 − cos(φ/2n))")
-    ax.plot(n, [r["predicted_error_text_N"] for r in first], "k:",
-            label="(7) as printed: c·2R·sin²(φ/4n)")
+    ax.plot(
+        n,
+        [r["predicted_error_linear_N"] for r in first],
+        "k-",
+        label="(7): c·x1, x1 = (R − h)(1 − cos(φ/2n))",
+    )
+    ax.plot(
+        n,
+        [r["predicted_error_text_N"] for r in first],
+        "k:",
+        label="(7) as printed: c·2R·sin²(φ/4n)",
+    )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xticks(n, [str(v) for v in n])
     ax.set_xlabel("segments n (knots = n + 1)")
     ax.set_ylabel("normal-force error [N]")
-    ax.set_title(f"Force error vs knot count, arc {math.degrees(ARC_ANGLE):g}°, "
-                 f"h = {DEPTH * 1e3:g} mm, straight segments")
+    ax.set_title(
+        f"Force error vs knot count, arc {math.degrees(ARC_ANGLE):g}°, "
+        f"h = {DEPTH * 1e3:g} mm, straight segments"
+    )
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -348,14 +421,24 @@ def _plots(folder: Path, result, table: dict, groups) -> None:
     fig, ax = plt.subplots(figsize=(8, 5.5))
     for k, (group, _, _) in enumerate(groups):
         rows = list(table[group].values())
-        ax.plot([r["segments"] for r in rows], [r["peak_error_over_knots_ratio"] for r in rows],
-                "s", color=f"C{k}", label=f"simulated, peak − knot force "
-                f"({_group_label(group, groups)})")
-        ax.plot([r["segments"] for r in rows], [r["peak_error_ratio"] for r in rows], "o",
-                color=f"C{k}", mfc="none", label=f"simulated, peak − c·h "
-                f"({_group_label(group, groups)})")
-    ax.plot(n, [r["m_ratio"] for r in first], "k-",
-            label=f"m(n)/m({n0}) = sin²(φ/4n)/sin²(φ/{4 * n0})")
+        ax.plot(
+            [r["segments"] for r in rows],
+            [r["peak_error_over_knots_ratio"] for r in rows],
+            "s",
+            color=f"C{k}",
+            label=f"simulated, peak − knot force ({_group_label(group, groups)})",
+        )
+        ax.plot(
+            [r["segments"] for r in rows],
+            [r["peak_error_ratio"] for r in rows],
+            "o",
+            color=f"C{k}",
+            mfc="none",
+            label=f"simulated, peak − c·h ({_group_label(group, groups)})",
+        )
+    ax.plot(
+        n, [r["m_ratio"] for r in first], "k-", label=f"m(n)/m({n0}) = sin²(φ/4n)/sin²(φ/{4 * n0})"
+    )
     ax.plot(n, [r["m_small_angle"] for r in first], "k:", label=f"({n0}/n)²")
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -369,16 +452,22 @@ def _plots(folder: Path, result, table: dict, groups) -> None:
     fig.savefig(folder / "ratio_vs_m.png", dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.8 * len(groups) + 0.8), sharex=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(groups), 1, figsize=(9, 2.8 * len(groups) + 0.8), sharex=True, squeeze=False
+    )
     for ax, (group, _, _) in zip(axes[:, 0], groups):
         for record in result:
             if record.params["group"] != group or record.series is None:
                 continue
             s = record.series
             ax.plot(s["t"], s["f_normal"], lw=1.0, label=f"n = {record.params['n']}")
-        ax.axhline(first[0]["nominal_force_N"], color="k", ls=":", lw=1.0,
-                   label=f"c·h = {first[0]['nominal_force_N']:g} N")
+        ax.axhline(
+            first[0]["nominal_force_N"],
+            color="k",
+            ls=":",
+            lw=1.0,
+            label=f"c·h = {first[0]['nominal_force_N']:g} N",
+        )
         ax.set_title(_group_label(group, groups), fontsize=10)
         ax.set_ylabel("F_n [N]")
         ax.grid(alpha=0.3)
@@ -397,14 +486,20 @@ def claims(summary: dict) -> list[ClaimResult]:
     n0 = summary["reference_segments"]
     tol = summary["tolerance"]
     worst = summary["metrics"][group]
-    holds = all(abs(r["deviation_peak_over_knots"]) <= tol
-                and abs(r["deviation_ratio_over_knots_vs_m"]) <= tol for r in rows.values())
+    holds = all(
+        abs(r["deviation_peak_over_knots"]) <= tol
+        and abs(r["deviation_ratio_over_knots_vs_m"]) <= tol
+        for r in rows.values()
+    )
     if "kv_frictionless" in summary["cases"]:
-        holds &= all(abs(r["deviation_peak"]) <= tol and abs(r["deviation_ratio_peak_vs_m"]) <= tol
-                     for r in summary["cases"]["kv_frictionless"].values())
+        holds &= all(
+            abs(r["deviation_peak"]) <= tol and abs(r["deviation_ratio_peak_vs_m"]) <= tol
+            for r in summary["cases"]["kv_frictionless"].values()
+        )
     table = "; ".join(
         f"n={r['segments']}: {r['peak_error_over_knots_N']:.1f} vs {r['predicted_error_N']:.1f} N"
-        for r in rows.values())
+        for r in rows.values()
+    )
     parts = [
         f"Kelvin–Voigt, f = 0.25, π arc, h = 5 mm: peak F_n less the knot force vs c·x1 — "
         f"{table}. Worst deviation {worst['deviation_peak_over_knots']['value']:+.1%} "
@@ -414,27 +509,37 @@ def claims(summary: dict) -> list[ClaimResult]:
     ]
     if "kv_frictionless" in summary["cases"]:
         w = summary["metrics"]["kv_frictionless"]
-        parts.append(f"f = 0: peak F_n − c·h vs c·x1 worst {w['deviation_peak']['value']:+.1%}, "
-                     f"ratio vs m worst {w['deviation_ratio_peak_vs_m']['value']:+.1%}")
+        parts.append(
+            f"f = 0: peak F_n − c·h vs c·x1 worst {w['deviation_peak']['value']:+.1%}, "
+            f"ratio vs m worst {w['deviation_ratio_peak_vs_m']['value']:+.1%}"
+        )
     if "hydro" in summary["cases"]:
         w = summary["metrics"]["hydro"]
-        parts.append(f"hydroelastic: vs F(h + x1) − F(h) worst "
-                     f"{w['deviation_peak_over_knots']['value']:+.1%}, its ratio vs m worst "
-                     f"{w['deviation_ratio_over_knots_vs_m']['value']:+.1%} (not linear: (7) "
-                     "does not apply)")
+        parts.append(
+            f"hydroelastic: vs F(h + x1) − F(h) worst "
+            f"{w['deviation_peak_over_knots']['value']:+.1%}, its ratio vs m worst "
+            f"{w['deviation_ratio_over_knots_vs_m']['value']:+.1%} (not linear: (7) "
+            "does not apply)"
+        )
     return [
         ClaimResult(
             claim="C3",
             ours="; ".join(parts) + f" — criterion: every n within ±{tol:.0%}",
             holds=holds,
-            links=[f"{NAME}/error_vs_segments.png", f"{NAME}/ratio_vs_m.png",
-                   f"{NAME}/normal_force.png", f"{NAME}/summary.json"],
-            note=(f"n = 1, 2 are not simulated (the π-arc chord runs through the sphere's "
-                  f"centre / 38.7 mm deep, past the 30 mm tool sphere), so ratios are to "
-                  f"n₀ = {n0}. x1 uses the knots' circle R − h (the printed 2R·sin² with the "
-                  "surface's R is 4 % larger). With friction, Drake's SAP adds "
-                  "c·(δt + τ)·f·|v_t| (≈ 6 N at peak speed) to the normal force of a sliding "
-                  "contact, which law (9) lacks; it lifts knots and mid-chords alike, so the "
-                  "error is measured from the force at the knots."),
+            links=[
+                f"{NAME}/error_vs_segments.png",
+                f"{NAME}/ratio_vs_m.png",
+                f"{NAME}/normal_force.png",
+                f"{NAME}/summary.json",
+            ],
+            note=(
+                f"n = 1, 2 are not simulated (the π-arc chord runs through the sphere's "
+                f"centre / 38.7 mm deep, past the 30 mm tool sphere), so ratios are to "
+                f"n₀ = {n0}. x1 uses the knots' circle R − h (the printed 2R·sin² with the "
+                "surface's R is 4 % larger). With friction, Drake's SAP adds "
+                "c·(δt + τ)·f·|v_t| (≈ 6 N at peak speed) to the normal force of a sliding "
+                "contact, which law (9) lacks; it lifts knots and mid-chords alike, so the "
+                "error is measured from the force at the knots."
+            ),
         )
     ]

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams import get_scenario
 from workbench.claims import ClaimResult
+from workbench.diagrams import get_scenario
 from workbench.metrics import max_tracking_error, peak_abs, signal_stats, trimmed_window
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.plotting import plot_joint_panels, plot_series
@@ -43,8 +43,16 @@ NEARLY_CONSTANT = 0.10
 QUICK = {"path.hold_time": 0.2, "path.dwell_time": 0.1}
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     """Runs every case and writes the study folder `out_dir` whole (or not at all).
 
     Its three runs go one after another in this process (the plots need the full runs), so
@@ -106,27 +114,61 @@ def case_metrics(r, scenario) -> dict:
 def _plots(folder: Path, cases) -> None:
     case, _, scenario, r = cases[0]
     windows = {"traverse": r.plan.traverse_window}
-    label = f"{scenario.path.surface}, {scenario.contact.model}, h = {scenario.path.depth * 1e3:g} mm"
-    plot_joint_panels(r.t, np.degrees(r.q), reference=np.degrees(r.q_desired), ylabel="φ [deg]",
-                      title=f"Joint angles (cf. Fig. 1.12) — {label}", path=folder / "joint_angles.png",
-                      windows=windows)
-    plot_joint_panels(r.t, r.v, reference=r.v_desired, ylabel="φ̇ [rad/s]",
-                      title=f"Joint velocities (cf. Fig. 1.13) — {label}",
-                      path=folder / "joint_velocities.png", windows=windows)
-    plot_joint_panels(r.t[1:], r.torque[1:], ylabel="M [N·m]",
-                      title=f"Drive torques (cf. Fig. 1.14) — {label}",
-                      path=folder / "joint_torques.png", windows=windows)
-    plot_series(r.t, {"total |F|": r.contact[:, 3], "normal F_n": r.contact[:, 4],
-                      "friction |F_t|": r.contact[:, 5]}, ylabel="force [N]", panels=True,
-                title=f"Contact forces (cf. Fig. 1.15) — {label}", path=folder / "contact_forces.png",
-                windows=windows)
+    label = (
+        f"{scenario.path.surface}, {scenario.contact.model}, h = {scenario.path.depth * 1e3:g} mm"
+    )
+    plot_joint_panels(
+        r.t,
+        np.degrees(r.q),
+        reference=np.degrees(r.q_desired),
+        ylabel="φ [deg]",
+        title=f"Joint angles (cf. Fig. 1.12) — {label}",
+        path=folder / "joint_angles.png",
+        windows=windows,
+    )
+    plot_joint_panels(
+        r.t,
+        r.v,
+        reference=r.v_desired,
+        ylabel="φ̇ [rad/s]",
+        title=f"Joint velocities (cf. Fig. 1.13) — {label}",
+        path=folder / "joint_velocities.png",
+        windows=windows,
+    )
+    plot_joint_panels(
+        r.t[1:],
+        r.torque[1:],
+        ylabel="M [N·m]",
+        title=f"Drive torques (cf. Fig. 1.14) — {label}",
+        path=folder / "joint_torques.png",
+        windows=windows,
+    )
     plot_series(
         r.t,
-        {f"{c} ({s.contact.model}, {s.path.surface})": run_.contact[:, 4] for c, _, s, run_ in cases},
-        ylabel="F_n [N]", title="Normal force on the tool, every case",
+        {
+            "total |F|": r.contact[:, 3],
+            "normal F_n": r.contact[:, 4],
+            "friction |F_t|": r.contact[:, 5],
+        },
+        ylabel="force [N]",
+        panels=True,
+        title=f"Contact forces (cf. Fig. 1.15) — {label}",
+        path=folder / "contact_forces.png",
+        windows=windows,
+    )
+    plot_series(
+        r.t,
+        {
+            f"{c} ({s.contact.model}, {s.path.surface})": run_.contact[:, 4]
+            for c, _, s, run_ in cases
+        },
+        ylabel="F_n [N]",
+        title="Normal force on the tool, every case",
         path=folder / "normal_force_cases.png",
-        hlines={f"c·h = {scenario.contact.stiffness * scenario.path.depth:g} N":
-                scenario.contact.stiffness * scenario.path.depth},
+        hlines={
+            f"c·h = {scenario.contact.stiffness * scenario.path.depth:g} N": scenario.contact.stiffness
+            * scenario.path.depth
+        },
     )
 
 
@@ -150,8 +192,11 @@ def claims(summary: dict) -> list[ClaimResult]:
             + f" — over the steady part of the arc; 'nearly constant' taken as within "
             f"±{NEARLY_CONSTANT:.0%} of the mean",
             holds=holds,
-            links=[f"{NAME}/contact_forces.png", f"{NAME}/normal_force_cases.png",
-                   f"{NAME}/summary.json"],
+            links=[
+                f"{NAME}/contact_forces.png",
+                f"{NAME}/normal_force_cases.png",
+                f"{NAME}/summary.json",
+            ],
             note="The force follows the traverse speed: the back-EMF term b2·θ̇ of (8) makes "
             "each joint trail its programme by b2·θ̇/(b1·k1) (≈ 2.5–2.8 ms of lag, up to "
             "2 mrad here), a tenth of a millimetre at the tool against a 2 mm immersion.",

@@ -66,8 +66,10 @@ _Z = ZSurface()
 #: The zSurface around its domain centre (the calibration point), ±0.1 m: same height field.
 Z_PATCH = dataclasses.replace(
     _Z,
-    x_min=0.5 * (_Z.x_min + _Z.x_max) - 0.1, x_max=0.5 * (_Z.x_min + _Z.x_max) + 0.1,
-    y_min=0.5 * (_Z.y_min + _Z.y_max) - 0.1, y_max=0.5 * (_Z.y_min + _Z.y_max) + 0.1,
+    x_min=0.5 * (_Z.x_min + _Z.x_max) - 0.1,
+    x_max=0.5 * (_Z.x_min + _Z.x_max) + 0.1,
+    y_min=0.5 * (_Z.y_min + _Z.y_max) - 0.1,
+    y_max=0.5 * (_Z.y_min + _Z.y_max) + 0.1,
 )
 SURFACES = {"sphere": SPHERE, "zsurface": Z_PATCH}
 
@@ -102,8 +104,16 @@ def _cases(quick: bool, thickness: float) -> list[tuple[str, dict]]:
     if quick:  # the fine-tool curve only explains a gap; the full run shows it
         cases = [c for c in cases if c[0] != "sphere_hydroelastic_fine_tool"]
     return [
-        (case, {"kind": kind, "surface": surface, "contact.model": model,
-                "contact.tissue_thickness": t, "tool_hint": hint})
+        (
+            case,
+            {
+                "kind": kind,
+                "surface": surface,
+                "contact.model": model,
+                "contact.tissue_thickness": t,
+                "tool_hint": hint,
+            },
+        )
         for case, kind, surface, model, t, hint in cases
     ]
 
@@ -121,20 +131,24 @@ def curve_case(params: dict) -> CaseResult:
         operating = np.asarray(params["operating_depths"], dtype=float)
         moduli = [
             calibrate_hydroelastic_modulus(
-                surface, TOOL_SPHERE_RADIUS, d0, config.stiffness, config)
+                surface, TOOL_SPHERE_RADIUS, d0, config.stiffness, config
+            )
             for d0 in operating
         ]
-        return CaseResult({"points": len(operating)},
-                          {"operating_depth_m": operating, "modulus_Pa": moduli})
+        return CaseResult(
+            {"points": len(operating)}, {"operating_depth_m": operating, "modulus_Pa": moduli}
+        )
     forces = np.array([static_normal_force(surface, config, d) for d in depths])
     d0 = config.operating_depth
     hit = np.flatnonzero(np.isclose(depths, d0, rtol=0.0, atol=1e-12))
     at_d0 = forces[hit[0]] if hit.size else static_normal_force(surface, config, d0)
     parameters = contact_parameters(surface, config)
     return CaseResult(
-        {"modulus_Pa": parameters.modulus,
-         "relaxation_time_s": float(parameters.relaxation_time),
-         "force_at_operating_depth_N": float(at_d0)},
+        {
+            "modulus_Pa": parameters.modulus,
+            "relaxation_time_s": float(parameters.relaxation_time),
+            "force_at_operating_depth_N": float(at_d0),
+        },
         {"depth_m": depths, "force_N": forces},
     )
 
@@ -152,47 +166,77 @@ def _base_config(overrides: dict | None) -> tuple[ContactConfig, float, float]:
         elif key.startswith("contact.") and name in _OVERRIDABLE:
             fields[name] = value
         else:
-            allowed = ", ".join(["depth_max", "contact.tissue_thickness"]
-                                + [f"contact.{n}" for n in _OVERRIDABLE if n != "tissue_thickness"])
+            allowed = ", ".join(
+                ["depth_max", "contact.tissue_thickness"]
+                + [f"contact.{n}" for n in _OVERRIDABLE if n != "tissue_thickness"]
+            )
             raise bad_value("override", key, f"one of {allowed}")
     config = ContactConfig(**fields)
     config.validate()
     if not isinstance(depth_max, (int, float)) or not 0.0 < depth_max < TOOL_SPHERE_RADIUS:
         raise bad_value("depth_max", depth_max, f"a depth in (0, {TOOL_SPHERE_RADIUS}) m")
     if not isinstance(thickness, (int, float)) or not 0.0 < thickness < depth_max:
-        raise bad_value("contact.tissue_thickness", thickness,
-                        f"a thickness in (0, depth_max = {depth_max}) m, so bone is reached")
+        raise bad_value(
+            "contact.tissue_thickness",
+            thickness,
+            f"a thickness in (0, depth_max = {depth_max}) m, so bone is reached",
+        )
     return config, float(thickness), float(depth_max)
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     """Runs every curve and writes the study folder `out_dir` whole (or not at all)."""
     config, thickness, depth_max = _base_config(overrides)
     depths = depth_max * DEPTH_FRACTIONS[quick]
     operating = OPERATING_DEPTHS[quick]
     cases = _cases(quick, thickness)
-    fixed = {f"contact.{f.name}": getattr(config, f.name) for f in dataclasses.fields(config)
-             if f.name not in ("model", "tissue_thickness")}
+    fixed = {
+        f"contact.{f.name}": getattr(config, f.name)
+        for f in dataclasses.fields(config)
+        if f.name not in ("model", "tissue_thickness")
+    }
     fixed.update(depths=depths.tolist(), operating_depths=operating.tolist())
     with atomic_directory(out_dir) as tmp:
         sweep = run_sweep(
-            curve_case, CaseList([p for _, p in cases], ids=[c for c, _ in cases]),
-            tmp / "sweep", executor=executor, workers=workers, dask=dask, fixed=fixed,
-            progress=progress, label=NAME,
+            curve_case,
+            CaseList([p for _, p in cases], ids=[c for c, _ in cases]),
+            tmp / "sweep",
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed=fixed,
+            progress=progress,
+            label=NAME,
         )
         failed = [r for r in sweep if not r.ok]
         if failed:
             raise RuntimeError(f"{NAME}: case {failed[0].id} failed: {failed[0].error}")
         records = {r.id: r for r in sweep}
-        curves = {c: records[c].series["force_N"] for c, _ in cases if c in records
-                  and "force_N" in records[c].series}
+        curves = {
+            c: records[c].series["force_N"]
+            for c, _ in cases
+            if c in records and "force_N" in records[c].series
+        }
         modulus = records["modulus_vs_operating_depth"].series
         closed = closed_forms(depths, config, thickness, records, modulus)
         metrics = tissue_metrics(depths, config, thickness, records, curves, closed, modulus)
-        write_csv(tmp / "force_depth.csv",
-                  {"depth_m": depths, **{f"F_{c}_N": f for c, f in curves.items()},
-                   **{f"{k}_N": v for k, v in closed.items() if k != "modulus"}})
+        write_csv(
+            tmp / "force_depth.csv",
+            {
+                "depth_m": depths,
+                **{f"F_{c}_N": f for c, f in curves.items()},
+                **{f"{k}_N": v for k, v in closed.items() if k != "modulus"},
+            },
+        )
         write_csv(tmp / "modulus_vs_operating_depth.csv", closed["modulus"])
         _plot_forces(tmp / "force_depth.png", depths, config, thickness, curves, closed, metrics)
         _plot_modulus(tmp / "modulus_calibration.png", config, closed["modulus"])
@@ -212,8 +256,13 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
                 "cases": {c: p for c, p in cases},
             },
             "metrics": metrics,
-            "files": ["force_depth.csv", "modulus_vs_operating_depth.csv", "force_depth.png",
-                      "modulus_calibration.png", "sweep/cases.csv"],
+            "files": [
+                "force_depth.csv",
+                "modulus_vs_operating_depth.csv",
+                "force_depth.png",
+                "modulus_calibration.png",
+                "sweep/cases.csv",
+            ],
             "provenance": provenance(),
         }
         write_json(tmp / "summary.json", summary)
@@ -256,9 +305,11 @@ def tissue_metrics(depths, config, thickness, records, curves, closed, modulus) 
             out["cases"][case] = m
     kv, kvb = curves["sphere_kelvin_voigt"], curves["sphere_kelvin_voigt_bone"]
     out["kelvin_voigt_max_relative_error_vs_c_delta"] = float(
-        np.max(np.abs(kv[past] / closed["linear_law"][past] - 1.0)))
+        np.max(np.abs(kv[past] / closed["linear_law"][past] - 1.0))
+    )
     out["kelvin_voigt_bone_max_relative_error_vs_closed_form"] = float(
-        np.max(np.abs(kvb[past] / closed["kelvin_voigt_bone_closed_form"][past] - 1.0)))
+        np.max(np.abs(kvb[past] / closed["kelvin_voigt_bone_closed_form"][past] - 1.0))
+    )
 
     def slope_ratio(bone, soft):
         return line_slope(depths, bone, thickness, top) / line_slope(depths, soft, thickness, top)
@@ -268,10 +319,12 @@ def tissue_metrics(depths, config, thickness, records, curves, closed, modulus) 
         "definition": "least-squares dF/dδ over the window, with bone / without",
         "kelvin_voigt": slope_ratio(kvb, kv),
         "kelvin_voigt_expected": 1.0 + beta,
-        "hydroelastic": slope_ratio(curves["sphere_hydroelastic_bone"],
-                                    curves["sphere_hydroelastic"]),
-        "hydroelastic_expected_exact_spheres": slope_ratio(closed["sphere_bone_exact"],
-                                                           closed["sphere_exact"]),
+        "hydroelastic": slope_ratio(
+            curves["sphere_hydroelastic_bone"], curves["sphere_hydroelastic"]
+        ),
+        "hydroelastic_expected_exact_spheres": slope_ratio(
+            closed["sphere_bone_exact"], closed["sphere_exact"]
+        ),
     }
     E = out["cases"]["sphere_hydroelastic"]["modulus_Pa"]
     hydro = curves["sphere_hydroelastic"]
@@ -286,10 +339,16 @@ def tissue_metrics(depths, config, thickness, records, curves, closed, modulus) 
         "a_over_closed_form": fit["a_N_per_m2"] / a_cf,
         "a_of_exact_spheres_N_per_m2": fit_quadratic(depths, closed["sphere_exact"])["a_N_per_m2"],
         "max_relative_deviation_from_exact_spheres_at_or_past_operating_depth": float(
-            np.max(np.abs(hydro[deep] / closed["sphere_exact"][deep] - 1.0))),
+            np.max(np.abs(hydro[deep] / closed["sphere_exact"][deep] - 1.0))
+        ),
         "bone_max_relative_deviation_from_exact_spheres_at_or_past_operating_depth": float(
-            np.max(np.abs(curves["sphere_hydroelastic_bone"][deep]
-                          / closed["sphere_bone_exact"][deep] - 1.0))),
+            np.max(
+                np.abs(
+                    curves["sphere_hydroelastic_bone"][deep] / closed["sphere_bone_exact"][deep]
+                    - 1.0
+                )
+            )
+        ),
     }
     if "sphere_hydroelastic_fine_tool" in curves:
         fine = curves["sphere_hydroelastic_fine_tool"]
@@ -304,13 +363,16 @@ def tissue_metrics(depths, config, thickness, records, curves, closed, modulus) 
             / paraboloid_force_coefficient(r, R, E_fine / R),
             "a_of_exact_spheres_N_per_m2": fit_quadratic(depths, exact_fine)["a_N_per_m2"],
             "max_relative_deviation_from_exact_spheres_at_or_past_operating_depth": float(
-                np.max(np.abs(fine[deep] / exact_fine[deep] - 1.0))),
+                np.max(np.abs(fine[deep] / exact_fine[deep] - 1.0))
+            ),
         }
     centre = Z_PATCH.reference_contact()[0]
     E_z = out["cases"]["zsurface_hydroelastic"]["modulus_Pa"]
     a_z = height_field_force_coefficient(
-        r, zsurface_hessian(Z_PATCH, centre[0], centre[1]),
-        2.0 * E_z / config.default_slab_thickness)
+        r,
+        zsurface_hessian(Z_PATCH, centre[0], centre[1]),
+        2.0 * E_z / config.default_slab_thickness,
+    )
     fit_z = fit_quadratic(depths, curves["zsurface_hydroelastic"])
     out["zsurface_quadratic_fit"] = {
         **fit_z,
@@ -329,7 +391,8 @@ def tissue_metrics(depths, config, thickness, records, curves, closed, modulus) 
         "E_times_depth_N_per_m": product.tolist(),
         "E_times_depth_spread": float(product.max() / product.min() - 1.0),
         "modulus_at_operating_depth_Pa": value_at(e["operating_depth_m"], e["modulus_Pa"], d0)
-        if e["operating_depth_m"].min() <= d0 <= e["operating_depth_m"].max() else None,
+        if e["operating_depth_m"].min() <= d0 <= e["operating_depth_m"].max()
+        else None,
     }
     return out
 
@@ -350,8 +413,9 @@ _LABELS = {
 
 def _label(case: str, thickness: float, config: ContactConfig) -> str:
     centre = Z_PATCH.reference_contact()[0]
-    text = _LABELS[case].format(hint=_mm(FINE_TOOL_HINT),
-                                centre=f"({centre[0]:g}, {centre[1]:g}) m")
+    text = _LABELS[case].format(
+        hint=_mm(FINE_TOOL_HINT), centre=f"({centre[0]:g}, {centre[1]:g}) m"
+    )
     if case.endswith("_bone"):
         text += f" (t = {_mm(thickness)}, β = {config.bone_stiffness_factor:g})"
     return text
@@ -366,33 +430,54 @@ def _plot_forces(path, depths, config, thickness, curves, closed, metrics) -> No
         for case, force in curves.items():
             if k == 1 and case.endswith("_bone"):
                 continue
-            ax.plot(mm, force, "o-", ms=3, lw=1.2, color=f"C{list(_LABELS).index(case)}",
-                    label=_label(case, thickness, config))
-        ax.plot(mm, closed["linear_law"], "k--", lw=1.2,
-                label=f"law (9): c·Δz, c = {c:g} N/m")
-        ax.plot(d0 * 1e3, c * d0, "k*", ms=12,
-                label=f"calibration: δ0 = {_mm(d0)}, c·δ0 = {c * d0:g} N")
+            ax.plot(
+                mm,
+                force,
+                "o-",
+                ms=3,
+                lw=1.2,
+                color=f"C{list(_LABELS).index(case)}",
+                label=_label(case, thickness, config),
+            )
+        ax.plot(mm, closed["linear_law"], "k--", lw=1.2, label=f"law (9): c·Δz, c = {c:g} N/m")
+        ax.plot(
+            d0 * 1e3, c * d0, "k*", ms=12, label=f"calibration: δ0 = {_mm(d0)}, c·δ0 = {c * d0:g} N"
+        )
         ax.set_xlabel("depth Δz [mm]")
         ax.set_ylabel("normal force [N]")
         ax.grid(alpha=0.3)
     axes[0].plot(mm, closed["sphere_exact"], "k:", lw=1.0, label="exact spheres (closed form)")
     axes[0].plot(mm, closed["sphere_bone_exact"], "k:", lw=1.0)
-    axes[0].axvline(thickness * 1e3, color="tab:brown", lw=0.8,
-                    label=f"bone at t = {_mm(thickness)}")
+    axes[0].axvline(
+        thickness * 1e3, color="tab:brown", lw=0.8, label=f"bone at t = {_mm(thickness)}"
+    )
     axes[0].set_yscale("log")
     axes[0].set_ylim(bottom=0.3 * c * depths[depths > 0].min())  # δ = 0 gives 0 (or 1e-13)
     axes[0].set_title("a) every curve (log scale)", fontsize=10)
-    axes[1].plot(mm, fit["a_N_per_m2"] * depths**2, "-", color="tab:gray", lw=2.5, alpha=0.5,
-                 label=f"fit a·δ², a = {fit['a_N_per_m2']:.3g} N/m²")
-    axes[1].plot(mm, closed["sphere_paraboloid"], "k-.", lw=1.0,
-                 label=f"paraboloid π·r_eff·E/R·δ², π·r_eff·E/R = "
-                 f"{fit['closed_form_a_N_per_m2']:.3g} N/m²")
+    axes[1].plot(
+        mm,
+        fit["a_N_per_m2"] * depths**2,
+        "-",
+        color="tab:gray",
+        lw=2.5,
+        alpha=0.5,
+        label=f"fit a·δ², a = {fit['a_N_per_m2']:.3g} N/m²",
+    )
+    axes[1].plot(
+        mm,
+        closed["sphere_paraboloid"],
+        "k-.",
+        lw=1.0,
+        label=f"paraboloid π·r_eff·E/R·δ², π·r_eff·E/R = {fit['closed_form_a_N_per_m2']:.3g} N/m²",
+    )
     axes[1].set_title("b) unbounded tissue: law (9) vs hydroelastic", fontsize=10)
     for ax in axes:
         ax.legend(fontsize=7)
     E = metrics["cases"]["sphere_hydroelastic"]["modulus_Pa"]
-    fig.suptitle(f"Tool sphere r = {_mm(TOOL_SPHERE_RADIUS)} into the tissue sphere "
-                 f"R = {_mm(SPHERE.radius)} (friction off); hydroelastic E = {E / 1e6:.3g} MPa")
+    fig.suptitle(
+        f"Tool sphere r = {_mm(TOOL_SPHERE_RADIUS)} into the tissue sphere "
+        f"R = {_mm(SPHERE.radius)} (friction off); hydroelastic E = {E / 1e6:.3g} MPa"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -404,8 +489,12 @@ def _plot_modulus(path, config: ContactConfig, e: dict) -> None:
     ax.plot(d0, e["modulus_Pa"] / 1e6, "o-", label="calibrate_hydroelastic_modulus (Drake)")
     ax.plot(d0, e["modulus_exact_sphere_Pa"] / 1e6, "k:", label="exact spheres: c·δ0/φ(δ0)")
     ax.plot(d0, e["modulus_paraboloid_Pa"] / 1e6, "k--", label="paraboloid: c·R/(π·r_eff·δ0)")
-    ax.axvline(config.operating_depth * 1e3, color="tab:gray", lw=0.8,
-               label=f"default δ0 = {_mm(config.operating_depth)}")
+    ax.axvline(
+        config.operating_depth * 1e3,
+        color="tab:gray",
+        lw=0.8,
+        label=f"default δ0 = {_mm(config.operating_depth)}",
+    )
     ax.set_xscale("log")
     ax.set_yscale("log")
     plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
@@ -414,8 +503,7 @@ def _plot_modulus(path, config: ContactConfig, e: dict) -> None:
         axis.set_minor_formatter(plain)
     ax.set_xlabel("operating depth δ0 [mm]")
     ax.set_ylabel("calibrated modulus E [MPa]")
-    ax.set_title(f"Modulus giving c·δ0 at δ0 (c = {config.stiffness:g} N/m); E ∝ 1/δ0",
-                 fontsize=10)
+    ax.set_title(f"Modulus giving c·δ0 at δ0 (c = {config.stiffness:g} N/m); E ∝ 1/δ0", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()

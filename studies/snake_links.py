@@ -56,9 +56,14 @@ def _control_plant(scenario, gravity: str):
     from workbench.snake_model import AddSnake
 
     plant = MultibodyPlant(0.0)
-    snake = AddSnake(plant, link_lengths=scenario.arm.lengths(), link_masses=scenario.arm.masses(),
-                     link_radius=scenario.arm.link_radius, carriage_mass=scenario.arm.carriage_mass,
-                     contact=None)
+    snake = AddSnake(
+        plant,
+        link_lengths=scenario.arm.lengths(),
+        link_masses=scenario.arm.masses(),
+        link_radius=scenario.arm.link_radius,
+        carriage_mass=scenario.arm.carriage_mass,
+        contact=None,
+    )
     g = {"in_plane": [0.0, -1.0, 0.0], "normal": [0.0, 0.0, -1.0]}[gravity]
     plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_magnitude * np.array(g))
     plant.Finalize()
@@ -67,8 +72,8 @@ def _control_plant(scenario, gravity: str):
 
 def case(params: dict) -> CaseResult:
     """One (n, r): plan, inverse dynamics under both gravities (and a simulation if asked)."""
-    from diagrams import get_scenario
-    from diagrams.snake_tunnel import PlanSnakePath
+    from workbench.diagrams import get_scenario
+    from workbench.diagrams.snake_tunnel import PlanSnakePath
 
     entry = get_scenario(SCENARIO)
     n, radius = int(params["links"]), float(params["radius"])
@@ -76,11 +81,13 @@ def case(params: dict) -> CaseResult:
     scenario = entry.load(overrides)
     plan = PlanSnakePath(scenario)  # raises on a rejected (n, r): a failed case
     inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
-    metrics = {"folded_start": bool(plan.folded),
-               "planned_centerline_clearance_m": plan.planned_clearance,
-               "planned_surface_clearance_m": plan.planned_clearance - inflation,
-               "peak_tip_speed_m_per_s": plan.peak_tip_speed,
-               "tip_travel_m": plan.s_end - plan.s_start}
+    metrics = {
+        "folded_start": bool(plan.folded),
+        "planned_centerline_clearance_m": plan.planned_clearance,
+        "planned_surface_clearance_m": plan.planned_clearance - inflation,
+        "peak_tip_speed_m_per_s": plan.peak_tip_speed,
+        "tip_travel_m": plan.s_end - plan.s_start,
+    }
     for gravity in GRAVITIES:
         plant, names = _control_plant(scenario, gravity)
         tau = inverse_dynamics_torques(plant, plan.q, plan.v, plan.a)
@@ -98,7 +105,8 @@ def case(params: dict) -> CaseResult:
             revolute = np.abs(run.torque[stepped, 2:]).max()
             metrics[f"sim_peak_{gravity}_N_m"] = float(revolute)
             metrics[f"sim_vs_id_{gravity}_rel"] = float(
-                abs(revolute - metrics[f"peak_{gravity}_N_m"]) / metrics[f"peak_{gravity}_N_m"])
+                abs(revolute - metrics[f"peak_{gravity}_N_m"]) / metrics[f"peak_{gravity}_N_m"]
+            )
             metrics[f"sim_min_clearance_{gravity}_m"] = float(run.clearance.min())
             metrics[f"sim_max_contact_force_{gravity}_N"] = run.max_contact_force
     return CaseResult(metrics=metrics)
@@ -111,24 +119,46 @@ def _cases(quick: bool) -> tuple[list[dict], list[str]]:
     cases, ids = [], []
     for n in links:
         for i in radii:
-            cases.append({"links": n, "radius": _radius(i), "radius_index": i + 1,
-                          "simulate": (n, i) in validate})
+            cases.append(
+                {
+                    "links": n,
+                    "radius": _radius(i),
+                    "radius_index": i + 1,
+                    "simulate": (n, i) in validate,
+                }
+            )
             ids.append(f"n{n}_r{i + 1}")
     return cases, ids
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
-    from diagrams import get_scenario
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
+    from workbench.diagrams import get_scenario
     from workbench.scenario_io import scenario_to_dict
 
     settings = dict(overrides or {})
     base = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
     cases, ids = _cases(quick)
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(case, CaseList(cases, ids), tmp, executor=executor, workers=workers,
-                           dask=dask, fixed={"overrides": json.dumps(settings)},
-                           progress=progress, label=NAME)
+        result = run_sweep(
+            case,
+            CaseList(cases, ids),
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed={"overrides": json.dumps(settings)},
+            progress=progress,
+            label=NAME,
+        )
         rows = {}
         for r in result.records:
             row = {k: v for k, v in r.params.items() if k != "overrides"}
@@ -143,10 +173,11 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
             "scenario": SCENARIO,
             "parameters": scenario_to_dict(base),
             "method": "peak |τ| of the revolute joints by inverse dynamics along the planned FTL "
-                      "reference (computed-torque drive on an exact model), every reference sample",
+            "reference (computed-torque drive on an exact model), every reference sample",
             "gravity_settings": {
                 "in_plane": f"{base.gravity_magnitude:g} m/s² in the arm's plane, along −y",
-                "normal": f"{base.gravity_magnitude:g} m/s² normal to the arm's plane, along −z"},
+                "normal": f"{base.gravity_magnitude:g} m/s² normal to the arm's plane, along −z",
+            },
             "links": sorted({x["links"] for x in rows.values()}),
             "radii_m": sorted({x["radius"] for x in rows.values()}),
             "bound_N_m": BOUND_N_M,
@@ -175,16 +206,28 @@ def _headline(ok: list[dict]) -> dict:
         best = min(ok, key=lambda x: x[key])
         out[gravity] = {
             "max_links_within_45_kgf_cm_every_radius": max(within) if within else None,
-            "largest": {"links": worst["links"], "radius_m": worst["radius"],
-                        "kgf_cm": worst[f"peak_{gravity}_kgf_cm"], "joint": worst[f"peak_{gravity}_joint"]},
-            "smallest": {"links": best["links"], "radius_m": best["radius"],
-                         "kgf_cm": best[f"peak_{gravity}_kgf_cm"], "joint": best[f"peak_{gravity}_joint"]},
-            "links_7": {f"{x['radius']:.3f}": x[f"peak_{gravity}_kgf_cm"] for x in ok if x["links"] == 7},
+            "largest": {
+                "links": worst["links"],
+                "radius_m": worst["radius"],
+                "kgf_cm": worst[f"peak_{gravity}_kgf_cm"],
+                "joint": worst[f"peak_{gravity}_joint"],
+            },
+            "smallest": {
+                "links": best["links"],
+                "radius_m": best["radius"],
+                "kgf_cm": best[f"peak_{gravity}_kgf_cm"],
+                "joint": best[f"peak_{gravity}_joint"],
+            },
+            "links_7": {
+                f"{x['radius']:.3f}": x[f"peak_{gravity}_kgf_cm"] for x in ok if x["links"] == 7
+            },
         }
     clear = [x["planned_centerline_clearance_m"] for x in ok]
     out["min_planned_centerline_clearance_m"] = min(clear)
-    out["clearance_by_radius_m"] = {f"{x['radius']:.3f}": x["planned_centerline_clearance_m"]
-                                    for x in sorted(ok, key=lambda x: x["links"])}
+    out["clearance_by_radius_m"] = {
+        f"{x['radius']:.3f}": x["planned_centerline_clearance_m"]
+        for x in sorted(ok, key=lambda x: x["links"])
+    }
     return out
 
 
@@ -193,9 +236,14 @@ def _validation(ok: list[dict]) -> list[dict]:
     for x in ok:
         if not x.get("simulate"):
             continue
-        out.append({"links": x["links"], "radius_m": x["radius"],
-                    **{k: x[k] for k in x if k.startswith("sim_")},
-                    **{f"peak_{g}_N_m": x[f"peak_{g}_N_m"] for g in GRAVITIES}})
+        out.append(
+            {
+                "links": x["links"],
+                "radius_m": x["radius"],
+                **{k: x[k] for k in x if k.startswith("sim_")},
+                **{f"peak_{g}_N_m": x[f"peak_{g}_N_m"] for g in GRAVITIES},
+            }
+        )
     return out
 
 
@@ -215,8 +263,14 @@ def _plots(folder: Path, ok: list[dict], base) -> None:
     for ax, gravity in zip(axes, GRAVITIES):
         for c, r in zip(colors, radii):
             ns = [n for n in links if (n, r) in table]
-            ax.plot(ns, [table[(n, r)][f"peak_{gravity}_kgf_cm"] for n in ns], "-o", ms=3,
-                    color=c, label=f"r = {r:.3f} m")
+            ax.plot(
+                ns,
+                [table[(n, r)][f"peak_{gravity}_kgf_cm"] for n in ns],
+                "-o",
+                ms=3,
+                color=c,
+                label=f"r = {r:.3f} m",
+            )
         ax.axhline(45.0, color="k", ls="--", label="45 kgf·cm (C9)")
         ax.set_xlabel("links n")
         ax.set_ylabel("peak |τ| [kgf·cm]")
@@ -224,7 +278,9 @@ def _plots(folder: Path, ok: list[dict], base) -> None:
         ax.set_title(f"gravity {gravity}", fontsize=9)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=6)
-    fig.suptitle(f"Peak drive torque vs link count (inverse dynamics along the plan; {arm})", fontsize=10)
+    fig.suptitle(
+        f"Peak drive torque vs link count (inverse dynamics along the plan; {arm})", fontsize=10
+    )
     fig.tight_layout()
     fig.savefig(folder / "peak_torque_vs_links.png", dpi=100)
     plt.close(fig)
@@ -234,8 +290,14 @@ def _plots(folder: Path, ok: list[dict], base) -> None:
     for k, n in enumerate(few):
         rs = [r for r in radii if (n, r) in table]
         for gravity, style in zip(GRAVITIES, ("-o", ":s")):
-            ax.plot(rs, [table[(n, r)][f"peak_{gravity}_kgf_cm"] for r in rs], style, ms=3,
-                    color=f"C{k}", label=f"n = {n}, gravity {gravity}")
+            ax.plot(
+                rs,
+                [table[(n, r)][f"peak_{gravity}_kgf_cm"] for r in rs],
+                style,
+                ms=3,
+                color=f"C{k}",
+                label=f"n = {n}, gravity {gravity}",
+            )
     ax.axhline(45.0, color="k", ls="--", label="45 kgf·cm (C9)")
     ax.set_xlabel("r [m]")
     ax.set_ylabel("peak |τ| [kgf·cm]")
@@ -251,11 +313,21 @@ def _plots(folder: Path, ok: list[dict], base) -> None:
     inflation = base.arm.link_radius + base.tunnel.wall_thickness / 2
     for k, n in enumerate(few):
         rs = [r for r in radii if (n, r) in table]
-        ax.plot(rs, [table[(n, r)]["planned_centerline_clearance_m"] * 1e3 for r in rs], "-o",
-                ms=3, color=f"C{k}", label=f"n = {n}, centre line")
+        ax.plot(
+            rs,
+            [table[(n, r)]["planned_centerline_clearance_m"] * 1e3 for r in rs],
+            "-o",
+            ms=3,
+            color=f"C{k}",
+            label=f"n = {n}, centre line",
+        )
     rs = [r for r in radii if (few[0], r) in table]
-    ax.plot(rs, [table[(few[0], r)]["planned_surface_clearance_m"] * 1e3 for r in rs], "k--",
-            label=f"surface (centre line − {inflation * 1e3:g} mm), n = {few[0]}")
+    ax.plot(
+        rs,
+        [table[(few[0], r)]["planned_surface_clearance_m"] * 1e3 for r in rs],
+        "k--",
+        label=f"surface (centre line − {inflation * 1e3:g} mm), n = {few[0]}",
+    )
     ax.set_xlabel("r [m]")
     ax.set_ylabel("least clearance of the plan [mm]")
     ax.grid(alpha=0.3)
@@ -272,11 +344,22 @@ def _plots(folder: Path, ok: list[dict], base) -> None:
             for j, r in enumerate(radii):
                 if (n, r) in table:
                     grid[i, j] = table[(n, r)][f"peak_{gravity}_kgf_cm"]
-        image = ax.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="magma",
-                          extent=[-0.5, len(radii) - 0.5, -0.5, len(links) - 0.5])
+        image = ax.imshow(
+            np.log10(grid),
+            origin="lower",
+            aspect="auto",
+            cmap="magma",
+            extent=[-0.5, len(radii) - 0.5, -0.5, len(links) - 0.5],
+        )
         if len(links) > 1 and len(radii) > 1:
-            ax.contour(np.arange(len(radii)), np.arange(len(links)), grid, levels=[45.0],
-                       colors="cyan", linewidths=1.5)
+            ax.contour(
+                np.arange(len(radii)),
+                np.arange(len(links)),
+                grid,
+                levels=[45.0],
+                colors="cyan",
+                linewidths=1.5,
+            )
         ax.set_xticks(range(len(radii)))
         ax.set_xticklabels([f"{r:.3f}" for r in radii], rotation=45, fontsize=7)
         ax.set_yticks(range(len(links)))
@@ -303,21 +386,36 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"{', '.join(g['links_7'])} m; the largest n within 45 kgf·cm at every r is "
             f"{g['max_links_within_45_kgf_cm_every_radius']}; peak {g['largest']['kgf_cm']:.0f} kgf·cm at "
             f"n = {g['largest']['links']}, r = {g['largest']['radius_m']:.3f} m "
-            f"({g['largest']['joint']})")
+            f"({g['largest']['joint']})"
+        )
     checks = summary["validation"]
-    agreement = max((v for c in checks for k, v in c.items() if k.startswith("sim_vs_id")), default=None)
+    agreement = max(
+        (v for c in checks for k, v in c.items() if k.startswith("sim_vs_id")), default=None
+    )
     counts = summary["counts"]
     text = "; ".join(parts) + (
         f". {counts['ok']} of {counts['cases']} (n, r) planned ({counts['failed']} rejected); "
-        f"least planned centre-line clearance {h['min_planned_centerline_clearance_m'] * 1e3:.1f} mm")
+        f"least planned centre-line clearance {h['min_planned_centerline_clearance_m'] * 1e3:.1f} mm"
+    )
     if agreement is not None:
-        text += (f"; on {len(checks)} simulated cases the logged peak differs from the "
-                 f"inverse-dynamics peak by up to {agreement:.2%} (the sweep's figures are "
-                 "the inverse dynamics, so they may overstate a simulated peak by that much)")
-    return [ClaimResult(
-        claim="C9", holds=None, ours=text,
-        links=[f"{NAME}/peak_torque_heatmap.png", f"{NAME}/peak_torque_vs_links.png",
-               f"{NAME}/clearance_vs_radius.png", f"{NAME}/summary.json"],
-        note="The lab bound (45 kgf·cm) is a statement about 7 links; this sweep shows how fast "
-        "it is lost with n: the folded start holds the whole arm horizontal, m·g·l·n²/2 at the "
-        "base, so the peak grows about as n². Same tip time law for every n (the scenario's).")]
+        text += (
+            f"; on {len(checks)} simulated cases the logged peak differs from the "
+            f"inverse-dynamics peak by up to {agreement:.2%} (the sweep's figures are "
+            "the inverse dynamics, so they may overstate a simulated peak by that much)"
+        )
+    return [
+        ClaimResult(
+            claim="C9",
+            holds=None,
+            ours=text,
+            links=[
+                f"{NAME}/peak_torque_heatmap.png",
+                f"{NAME}/peak_torque_vs_links.png",
+                f"{NAME}/clearance_vs_radius.png",
+                f"{NAME}/summary.json",
+            ],
+            note="The lab bound (45 kgf·cm) is a statement about 7 links; this sweep shows how fast "
+            "it is lost with n: the folded start holds the whole arm horizontal, m·g·l·n²/2 at the "
+            "base, so the peak grows about as n². Same tip time law for every n (the scenario's).",
+        )
+    ]

@@ -45,7 +45,9 @@ from workbench.snake_metrics import (
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "snake-tunnel"
-DESCRIPTION = "3.3: the arm through the tunnel, both arms x gravities x starts (Fig. 3.6-3.9), claims C7-C9"
+DESCRIPTION = (
+    "3.3: the arm through the tunnel, both arms x gravities x starts (Fig. 3.6-3.9), claims C7-C9"
+)
 SCENARIOS = {"lab": "snake-tunnel-lab", "um": "snake-tunnel-um"}
 GRAVITIES = ("in_plane", "normal")
 STARTS = {"folded": True, "straight": False}
@@ -63,12 +65,16 @@ JUMP_THRESHOLD = 1e-3
 def _runs(quick: bool) -> list[tuple[str, dict]]:
     scales = ("lab",) if quick else tuple(SCENARIOS)
     starts = ("folded",) if quick else tuple(STARTS)
-    return [(f"{scale}_{start}_{gravity}", {"scale": scale, "start": start, "gravity": gravity})
-            for scale in scales for start in starts for gravity in GRAVITIES]
+    return [
+        (f"{scale}_{start}_{gravity}", {"scale": scale, "start": start, "gravity": gravity})
+        for scale in scales
+        for start in starts
+        for gravity in GRAVITIES
+    ]
 
 
 def _load(params: dict, overrides: dict):
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     entry = get_scenario(SCENARIOS[params["scale"]])
     settings = {**overrides, "gravity": params["gravity"], "path.fold": STARTS[params["start"]]}
@@ -86,18 +92,27 @@ def case(params: dict) -> CaseResult:
     tau_id = inverse_dynamics_torques(control, plan.q, plan.v, plan.a)
     at_log = np.searchsorted(plan.times, run.t - 1e-9)
     stepped = run.t > 0  # the net actuation reads 0 before the first step
-    metrics = {"gravity_label": run.gravity, "folded_start": bool(plan.folded),
-               "links": scenario.arm.links, "radius_m": plan.radius,
-               "peak_tip_speed_m_per_s": plan.peak_tip_speed,
-               "max_contact_force_N": run.max_contact_force,
-               "max_tip_error_m": float(run.tip_error.max()),
-               "planned_centerline_clearance_m": plan.planned_clearance}
+    metrics = {
+        "gravity_label": run.gravity,
+        "folded_start": bool(plan.folded),
+        "links": scenario.arm.links,
+        "radius_m": plan.radius,
+        "peak_tip_speed_m_per_s": plan.peak_tip_speed,
+        "max_contact_force_N": run.max_contact_force,
+        "max_tip_error_m": float(run.tip_error.max()),
+        "planned_centerline_clearance_m": plan.planned_clearance,
+    }
     joints = _joint_points(run.q, plan.link_lengths)
     inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
-    metrics.update(clearance_summary(run.t, run.clearance, joints, plan.walls, inflation,
-                                     saturation=plan.tunnel_width))
-    for source, t, effort in (("sim", run.t[stepped], run.torque[stepped]),
-                              ("id", plan.times, tau_id)):
+    metrics.update(
+        clearance_summary(
+            run.t, run.clearance, joints, plan.walls, inflation, saturation=plan.tunnel_width
+        )
+    )
+    for source, t, effort in (
+        ("sim", run.t[stepped], run.torque[stepped]),
+        ("id", plan.times, tau_id),
+    ):
         for name, peak in peak_efforts(t, effort, names).items():
             for unit, value in peak.items():
                 metrics[f"peak_{source}_{name}_{unit}"] = value
@@ -107,8 +122,9 @@ def case(params: dict) -> CaseResult:
     peak_id = float(np.abs(tau_id[:, 2:]).max())
     metrics["sim_vs_id_max_over_peak"] = float(np.abs(sim_rev - id_rev).max() / peak_id)
     metrics["sim_vs_id_peak_rel"] = float(abs(np.abs(sim_rev).max() - peak_id) / peak_id)
-    static = horizontal_static_torques(plan.link_lengths, scenario.arm.masses(),
-                                       scenario.gravity_magnitude)
+    static = horizontal_static_torques(
+        plan.link_lengths, scenario.arm.masses(), scenario.gravity_magnitude
+    )
     metrics["horizontal_static_base_N_m"] = float(static[0])
     a_sim = np.gradient(run.v, run.t, axis=0)
     for what, x, rate in (("q", run.q, run.v), ("v", run.v, run.a_desired)):
@@ -134,9 +150,14 @@ def _mass_matrix_function(scenario):
     from workbench.snake_model import AddSnake
 
     plant = MultibodyPlant(0.0)
-    AddSnake(plant, link_lengths=scenario.arm.lengths(), link_masses=scenario.arm.masses(),
-             link_radius=scenario.arm.link_radius, carriage_mass=scenario.arm.carriage_mass,
-             contact=None)
+    AddSnake(
+        plant,
+        link_lengths=scenario.arm.lengths(),
+        link_masses=scenario.arm.masses(),
+        link_radius=scenario.arm.link_radius,
+        carriage_mass=scenario.arm.carriage_mass,
+        contact=None,
+    )
     plant.Finalize()
     context = plant.CreateDefaultContext()
 
@@ -152,15 +173,21 @@ def plan_analysis(scenario) -> tuple[object, list[dict], dict]:
     at the scenario's sampling period and at 1/REFINE of it."""
     import dataclasses
 
-    from diagrams.snake_tunnel import PlanSnakePath
+    from workbench.diagrams.snake_tunnel import PlanSnakePath
 
     plan = PlanSnakePath(scenario)
-    events = exact_jumps(plan.path, plan.link_lengths, plan.times, plan.s_tip,
-                         plan.motion.solution.arc_lengths,
-                         mass_matrix=_mass_matrix_function(scenario))
+    events = exact_jumps(
+        plan.path,
+        plan.link_lengths,
+        plan.times,
+        plan.s_tip,
+        plan.motion.solution.arc_lengths,
+        mass_matrix=_mass_matrix_function(scenario),
+    )
     period = scenario.motion.reference_period
     fine = dataclasses.replace(
-        scenario, motion=dataclasses.replace(scenario.motion, reference_period=period / REFINE))
+        scenario, motion=dataclasses.replace(scenario.motion, reference_period=period / REFINE)
+    )
     fine_plan = PlanSnakePath(fine)
     revolute = slice(3, None)
     continuity = {"reference_period_s": period, "refine": REFINE}
@@ -174,8 +201,9 @@ def plan_analysis(scenario) -> tuple[object, list[dict], dict]:
     for what in ("q", "v"):
         continuity[f"{what}_largest_step"] = float(steps[("coarse", what)]["largest_step"].max())
         continuity[f"{what}_largest_step_fine"] = float(steps[("fine", what)]["largest_step"].max())
-        continuity[f"{what}_step_shrink"] = (continuity[f"{what}_largest_step"]
-                                             / continuity[f"{what}_largest_step_fine"])
+        continuity[f"{what}_step_shrink"] = (
+            continuity[f"{what}_largest_step"] / continuity[f"{what}_largest_step_fine"]
+        )
     continuity["a_largest_step"] = steps[("coarse", "a")]
     continuity["a_largest_step_fine"] = steps[("fine", "a")]
     continuity["a_step_shrink"] = steps[("coarse", "a")] / steps[("fine", "a")]
@@ -183,7 +211,9 @@ def plan_analysis(scenario) -> tuple[object, list[dict], dict]:
     a = plan.a[:, revolute]
     detected = find_jumps(plan.times, a, JUMP_THRESHOLD * np.abs(a).max())
     intervals = {e["sample_interval"] for e in events}
-    matched = [d for d in detected if {d["interval"] - 1, d["interval"], d["interval"] + 1} & intervals]
+    matched = [
+        d for d in detected if {d["interval"] - 1, d["interval"], d["interval"] + 1} & intervals
+    ]
     continuity["sampled_jumps_detected"] = len(detected)
     continuity["sampled_jumps_at_exact_events"] = len(matched)
     return plan, events, continuity
@@ -199,12 +229,23 @@ def _jump_summary(events: list[dict], names: list[str]) -> dict:
     largest_point = max(events, key=lambda e: e["point_jump_m_per_s2"])
     largest_joint = max(events, key=lambda e: abs(e["largest_joint_jump_rad_per_s2"]))
     largest_torque = max(events, key=lambda e: abs(e.get("largest_torque_jump_N_m", 0.0)))
-    tips = [e for e in events if e["joint_point_name"].endswith("(tip)") and e["kind"] == "segment→arc"]
+    tips = [
+        e for e in events if e["joint_point_name"].endswith("(tip)") and e["kind"] == "segment→arc"
+    ]
 
     def brief(e):
-        keys = ("time_s", "joint_point_name", "transition", "joint_speed_m_per_s",
-                "point_jump_m_per_s2", "predicted_point_jump_m_per_s2", "largest_joint",
-                "largest_joint_jump_rad_per_s2", "largest_torque_joint", "largest_torque_jump_N_m")
+        keys = (
+            "time_s",
+            "joint_point_name",
+            "transition",
+            "joint_speed_m_per_s",
+            "point_jump_m_per_s2",
+            "predicted_point_jump_m_per_s2",
+            "largest_joint",
+            "largest_joint_jump_rad_per_s2",
+            "largest_torque_joint",
+            "largest_torque_jump_N_m",
+        )
         return {k: e[k] for k in keys if k in e}
 
     return {
@@ -219,10 +260,20 @@ def _jump_summary(events: list[dict], names: list[str]) -> dict:
 
 
 def _jump_columns(events: list[dict], names: list[str]) -> dict:
-    columns = {k: np.array([e[k] for e in events], float) for k in (
-        "time_s", "joint_point", "break_s", "joint_speed_m_per_s", "point_jump_m_per_s2",
-        "predicted_point_jump_m_per_s2", "link_ahead_angle_rad", "largest_joint_jump_rad_per_s2",
-        "largest_torque_jump_N_m")}
+    columns = {
+        k: np.array([e[k] for e in events], float)
+        for k in (
+            "time_s",
+            "joint_point",
+            "break_s",
+            "joint_speed_m_per_s",
+            "point_jump_m_per_s2",
+            "predicted_point_jump_m_per_s2",
+            "link_ahead_angle_rad",
+            "largest_joint_jump_rad_per_s2",
+            "largest_torque_jump_N_m",
+        )
+    }
     for j, name in enumerate(names):
         columns[f"delta_qddot_{name}"] = np.array([e["delta_qddot"][j] for e in events])
         columns[f"delta_torque_{name}"] = np.array([e["delta_torque"][j] for e in events])
@@ -231,7 +282,9 @@ def _jump_columns(events: list[dict], names: list[str]) -> dict:
 
 def _run_summary(record, scenario, plan, events, continuity) -> dict:
     m = record.metrics
-    names = ["carriage_x", "carriage_y", "psi1"] + [f"phi{k}" for k in range(1, scenario.arm.links + 1)]
+    names = ["carriage_x", "carriage_y", "psi1"] + [
+        f"phi{k}" for k in range(1, scenario.arm.links + 1)
+    ]
     revolute = names[2:]
 
     def peaks(source):
@@ -251,10 +304,19 @@ def _run_summary(record, scenario, plan, events, continuity) -> dict:
         "start": record.params["start"],
         "gravity": m["gravity_label"],
         "parameters": _scenario_dict(scenario),
-        "clearance": {k: m[k] for k in (
-            "min_surface_clearance_m", "t_min_surface_clearance_s", "min_centerline_clearance_m",
-            "t_min_centerline_clearance_s", "link_at_min_centerline", "inflation_m",
-            "surface_vs_centerline_max_difference_m", "planned_centerline_clearance_m")},
+        "clearance": {
+            k: m[k]
+            for k in (
+                "min_surface_clearance_m",
+                "t_min_surface_clearance_s",
+                "min_centerline_clearance_m",
+                "t_min_centerline_clearance_s",
+                "link_at_min_centerline",
+                "inflation_m",
+                "surface_vs_centerline_max_difference_m",
+                "planned_centerline_clearance_m",
+            )
+        },
         "max_contact_force_N": m["max_contact_force_N"],
         "max_tip_error_m": m["max_tip_error_m"],
         "peak_tip_speed_m_per_s": m["peak_tip_speed_m_per_s"],
@@ -270,9 +332,12 @@ def _run_summary(record, scenario, plan, events, continuity) -> dict:
         "horizontal_static_base_N_m": m["horizontal_static_base_N_m"],
         "horizontal_static_base_kgf_m": m["horizontal_static_base_N_m"] / KGF,
         "jumps": {**_jump_summary(events, names), "file": f"jumps_{record.id}.csv"},
-        "continuity": {"sim_q_step_ratio": m["sim_q_step_ratio"],
-                       "sim_v_step_ratio": m["sim_v_step_ratio"],
-                       "log_period_s": scenario.log_period, **continuity},
+        "continuity": {
+            "sim_q_step_ratio": m["sim_q_step_ratio"],
+            "sim_v_step_ratio": m["sim_v_step_ratio"],
+            "log_period_s": scenario.log_period,
+            **continuity,
+        },
         "sim_wall_time_s": m["sim_wall_time_s"],
         "timeseries": f"series/{record.id}.csv",
     }
@@ -284,30 +349,51 @@ def _scenario_dict(scenario) -> dict:
     return scenario_to_dict(scenario)
 
 
-def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, progress=None,
-        executor: str | None = None, workers: int | None = None, dask: str | None = None) -> dict:
+def run(
+    out_dir: Path,
+    *,
+    quick: bool = False,
+    overrides: dict | None = None,
+    progress=None,
+    executor: str | None = None,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> dict:
     settings = dict(overrides or {})
     runs = _runs(quick)
     for _, params in runs:  # bad input fails here, not in a worker
         entry, scenario = _load(params, settings)
         entry.plan(scenario)
     with atomic_directory(out_dir) as tmp:
-        result = run_sweep(case, CaseList([p for _, p in runs], [i for i, _ in runs]), tmp,
-                           executor=executor, workers=workers, dask=dask,
-                           fixed={"overrides": json.dumps(settings)}, progress=progress,
-                           label=NAME)
+        result = run_sweep(
+            case,
+            CaseList([p for _, p in runs], [i for i, _ in runs]),
+            tmp,
+            executor=executor,
+            workers=workers,
+            dask=dask,
+            fixed={"overrides": json.dumps(settings)},
+            progress=progress,
+            label=NAME,
+        )
         failed = result.failed()
         if failed:
             raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
-        summary = {"study": NAME, "quick": quick, "overrides": settings,
-                   "gravity_settings": {g: _gravity_words(g) for g in GRAVITIES},
-                   "bounds": {k: {"N_m": v, "text": BOUND_TEXT[k]} for k, v in BOUNDS_N_M.items()},
-                   "runs": {}, "provenance": provenance()}
+        summary = {
+            "study": NAME,
+            "quick": quick,
+            "overrides": settings,
+            "gravity_settings": {g: _gravity_words(g) for g in GRAVITIES},
+            "bounds": {k: {"N_m": v, "text": BOUND_TEXT[k]} for k, v in BOUNDS_N_M.items()},
+            "runs": {},
+            "provenance": provenance(),
+        }
         for record in result.records:
             _, scenario = _load(record.params, settings)
             plan, events, continuity = plan_analysis(scenario)
             names = ["carriage_x", "carriage_y", "psi1"] + [
-                f"phi{k}" for k in range(1, scenario.arm.links + 1)]
+                f"phi{k}" for k in range(1, scenario.arm.links + 1)
+            ]
             if events:
                 write_csv(tmp / f"jumps_{record.id}.csv", _jump_columns(events, names))
             summary["runs"][record.id] = _run_summary(record, scenario, plan, events, continuity)
@@ -318,8 +404,10 @@ def run(out_dir: Path, *, quick: bool = False, overrides: dict | None = None, pr
 
 
 def _gravity_words(setting: str) -> str:
-    return {"in_plane": "9.81 m/s² in the arm's plane, along −y (loads φ1 … φn)",
-            "normal": "9.81 m/s² normal to the arm's plane, along −z (loads ψ1 only)"}[setting]
+    return {
+        "in_plane": "9.81 m/s² in the arm's plane, along −y (loads φ1 … φn)",
+        "normal": "9.81 m/s² normal to the arm's plane, along −z (loads ψ1 only)",
+    }[setting]
 
 
 # --- plots ----------------------------------------------------------------------------------
@@ -327,8 +415,10 @@ def _gravity_words(setting: str) -> str:
 
 def _label(record, scenario) -> str:
     arm = scenario.arm
-    return (f"{arm.links} × {arm.link_length:g} m × {arm.link_mass:g} kg, {record.params['start']} "
-            f"start, gravity {record.params['gravity']}, r = {scenario.path.radius:g} m")
+    return (
+        f"{arm.links} × {arm.link_length:g} m × {arm.link_mass:g} kg, {record.params['start']} "
+        f"start, gravity {record.params['gravity']}, r = {scenario.path.radius:g} m"
+    )
 
 
 def _grid(n: int):
@@ -336,8 +426,9 @@ def _grid(n: int):
 
     cols = 2 if n <= 8 else 3
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 1.9 * rows + 0.8), sharex=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(4.2 * cols, 1.9 * rows + 0.8), sharex=True, squeeze=False
+    )
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, axes
@@ -390,8 +481,9 @@ def _plots(folder: Path, record, scenario, plan, events) -> None:
     frames = np.linspace(0, np.nonzero(moving)[0][-1], KEYFRAMES).round().astype(int)
     colors = plt.cm.plasma(np.linspace(0, 0.85, KEYFRAMES))
     for c, i in zip(colors, frames):
-        ax.plot(joints[i, :, 0], joints[i, :, 1], "-o", color=c, ms=3, lw=1.6,
-                label=f"t = {t[i]:.2f} s")
+        ax.plot(
+            joints[i, :, 0], joints[i, :, 1], "-o", color=c, ms=3, lw=1.6, label=f"t = {t[i]:.2f} s"
+        )
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
     ax.set_xlabel("x [m]")
@@ -402,21 +494,61 @@ def _plots(folder: Path, record, scenario, plan, events) -> None:
     fig.savefig(f"{prefix}_keyframes.png", dpi=100)
     plt.close(fig)
 
-    _panels(Path(f"{prefix}_joint_angles.png"), f"Joint angles (ψ1 ≡ 0) — {label}",
-            [(k, [(t, np.degrees(s[f"q_{k}"]), "-", "simulated"),
-                  (t, np.degrees(s[f"q_desired_{k}"]), "--", "reference")]) for k in phis], "deg")
-    _panels(Path(f"{prefix}_joint_velocities.png"), f"Joint velocities — {label}",
-            [(k, [(t, s[f"v_{k}"], "-", "simulated"),
-                  (t, s[f"v_desired_{k}"], "--", "reference")]) for k in phis], "rad/s")
-    _panels(Path(f"{prefix}_joint_accelerations.png"),
-            f"Joint accelerations (reference from the exact geometry; {len(events)} jumps) — {label}",
-            [(k, [(plan.times, plan.a[:, 3 + j], "-", "reference q̈*"),
-                  (t, s[f"a_sim_{k}"], ":", "simulated (Δq̇/Δt)")]) for j, k in enumerate(phis)],
-            "rad/s²")
+    _panels(
+        Path(f"{prefix}_joint_angles.png"),
+        f"Joint angles (ψ1 ≡ 0) — {label}",
+        [
+            (
+                k,
+                [
+                    (t, np.degrees(s[f"q_{k}"]), "-", "simulated"),
+                    (t, np.degrees(s[f"q_desired_{k}"]), "--", "reference"),
+                ],
+            )
+            for k in phis
+        ],
+        "deg",
+    )
+    _panels(
+        Path(f"{prefix}_joint_velocities.png"),
+        f"Joint velocities — {label}",
+        [
+            (k, [(t, s[f"v_{k}"], "-", "simulated"), (t, s[f"v_desired_{k}"], "--", "reference")])
+            for k in phis
+        ],
+        "rad/s",
+    )
+    _panels(
+        Path(f"{prefix}_joint_accelerations.png"),
+        f"Joint accelerations (reference from the exact geometry; {len(events)} jumps) — {label}",
+        [
+            (
+                k,
+                [
+                    (plan.times, plan.a[:, 3 + j], "-", "reference q̈*"),
+                    (t, s[f"a_sim_{k}"], ":", "simulated (Δq̇/Δt)"),
+                ],
+            )
+            for j, k in enumerate(phis)
+        ],
+        "rad/s²",
+    )
     efforts = ["psi1", *phis, "carriage_x", "carriage_y"]
-    _panels(Path(f"{prefix}_joint_torques.png"), f"Drive torques [N·m] and carriage forces [N] — {label}",
-            [(k, [(t[1:], s[f"torque_{k}"][1:], "-", "simulated"),
-                  (t, s[f"torque_id_{k}"], "--", "inverse dynamics")]) for k in efforts], "N·m | N")
+    _panels(
+        Path(f"{prefix}_joint_torques.png"),
+        f"Drive torques [N·m] and carriage forces [N] — {label}",
+        [
+            (
+                k,
+                [
+                    (t[1:], s[f"torque_{k}"][1:], "-", "simulated"),
+                    (t, s[f"torque_id_{k}"], "--", "inverse dynamics"),
+                ],
+            )
+            for k in efforts
+        ],
+        "N·m | N",
+    )
 
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
@@ -424,7 +556,9 @@ def _plots(folder: Path, record, scenario, plan, events) -> None:
     from workbench.snake_metrics import link_centerline_clearance
 
     centre = link_centerline_clearance(joints, plan.walls).min(axis=1)
-    axes[0].plot(t, (centre - inflation) * 1e3, "--", label=f"centre line − ρ − w/2 ({inflation * 1e3:g} mm)")
+    axes[0].plot(
+        t, (centre - inflation) * 1e3, "--", label=f"centre line − ρ − w/2 ({inflation * 1e3:g} mm)"
+    )
     axes[0].axhline(0, color="k", lw=0.8)
     axes[0].set_ylabel("clearance [mm]")
     axes[0].legend(fontsize=8)
@@ -451,13 +585,21 @@ def _summary_plot(folder: Path, summary: dict) -> None:
         runs = {i: r for i, r in summary["runs"].items() if r["scale"] == scale}
         unit, factor = ("kgf·cm", 100 / KGF) if scale == "lab" else ("kgf·m", 1 / KGF)
         width = 0.8 / len(runs)
-        for k, (run_id, r) in enumerate(runs.items()):
+        for k, r in enumerate(runs.values()):
             joints = list(r["peak_torque"]["N_m"])
             values = [r["peak_torque"]["N_m"][j] * factor for j in joints]
-            ax.bar(np.arange(len(joints)) + k * width, values, width,
-                   label=f"{r['start']}, gravity {r['parameters']['gravity']}")
-        ax.axhline(summary["bounds"][scale]["N_m"] * factor, color="k", ls="--",
-                   label=f"claim C9: {summary['bounds'][scale]['text']}")
+            ax.bar(
+                np.arange(len(joints)) + k * width,
+                values,
+                width,
+                label=f"{r['start']}, gravity {r['parameters']['gravity']}",
+            )
+        ax.axhline(
+            summary["bounds"][scale]["N_m"] * factor,
+            color="k",
+            ls="--",
+            label=f"claim C9: {summary['bounds'][scale]['text']}",
+        )
         ax.set_xticks(np.arange(len(joints)) + 0.4 - width / 2)
         ax.set_xticklabels(joints, rotation=90, fontsize=7)
         ax.set_ylabel(f"peak |τ| [{unit}]")
@@ -465,8 +607,9 @@ def _summary_plot(folder: Path, summary: dict) -> None:
         ax.grid(alpha=0.3, axis="y")
         ax.legend(fontsize=7)
         first = next(iter(runs.values()))["parameters"]["arm"]
-        ax.set_title(f"{first['links']} × {first['link_length']:g} m × {first['link_mass']:g} kg",
-                     fontsize=9)
+        ax.set_title(
+            f"{first['links']} × {first['link_length']:g} m × {first['link_mass']:g} kg", fontsize=9
+        )
     fig.suptitle("Peak drive torque per joint, every run (computed-torque drive)", fontsize=10)
     fig.tight_layout()
     fig.savefig(folder / "peak_torques.png", dpi=100)
@@ -483,14 +626,18 @@ def claims(summary: dict) -> list[ClaimResult]:
     parts, clear = [], True
     for run_id, r in runs.items():
         c = r["clearance"]
-        parts.append(f"{run_id} ({r['gravity']}): surface {c['min_surface_clearance_m'] * 1e3:.2f} mm, "
-                     f"centre line {c['min_centerline_clearance_m'] * 1e3:.2f} mm (planned "
-                     f"{c['planned_centerline_clearance_m'] * 1e3:.2f} mm), contact "
-                     f"{r['max_contact_force_N']:g} N")
+        parts.append(
+            f"{run_id} ({r['gravity']}): surface {c['min_surface_clearance_m'] * 1e3:.2f} mm, "
+            f"centre line {c['min_centerline_clearance_m'] * 1e3:.2f} mm (planned "
+            f"{c['planned_centerline_clearance_m'] * 1e3:.2f} mm), contact "
+            f"{r['max_contact_force_N']:g} N"
+        )
         clear &= c["min_surface_clearance_m"] > 0 and r["max_contact_force_N"] == 0.0
     c7 = ClaimResult(
-        claim="C7", holds=bool(clear),
-        ours="least clearance per run — " + "; ".join(parts)
+        claim="C7",
+        holds=bool(clear),
+        ours="least clearance per run — "
+        + "; ".join(parts)
         + ". For any tunnel within the limits: the property-based test "
         "tests/test_snake_ftl.py::test_every_link_clears_every_wall_in_random_tunnels "
         "(hypothesis, random tunnels, radii and link lists), with "
@@ -500,7 +647,8 @@ def claims(summary: dict) -> list[ClaimResult]:
         links=[f"{NAME}/{i}_clearance.png" for i in runs] + links,
         note="Surface clearance = centre-line clearance − ρ − w/2 of our capsule links and fin "
         "walls (thickness ours); the simulated minimum sits within the tracking error of the "
-        "plan's.")
+        "plan's.",
+    )
     # C8
     parts, ok = [], True
     for run_id, r in runs.items():
@@ -514,33 +662,49 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"{j['largest_joint_jump']['largest_joint_jump_rad_per_s2']:.3g} rad/s² at "
             f"t = {j['largest_joint_jump']['time_s']:.2f} s ({j['largest_joint_jump']['joint_point_name']}, "
             f"{j['largest_joint_jump']['transition']}); torque jump up to "
-            f"{abs(j['largest_torque_jump']['largest_torque_jump_N_m']):.3g} N·m")
-        ok &= (c["q_coarse_step_ratio"] < 1.05 and c["v_coarse_step_ratio"] < 1.05
-               and c["q_step_shrink"] > 0.8 * REFINE and c["v_step_shrink"] > 0.8 * REFINE
-               and c["a_step_shrink"] < 1.5 and j["count"] > 0
-               and j["closed_form_max_error_m_per_s2"] < 1e-6)
+            f"{abs(j['largest_torque_jump']['largest_torque_jump_N_m']):.3g} N·m"
+        )
+        ok &= (
+            c["q_coarse_step_ratio"] < 1.05
+            and c["v_coarse_step_ratio"] < 1.05
+            and c["q_step_shrink"] > 0.8 * REFINE
+            and c["v_step_shrink"] > 0.8 * REFINE
+            and c["a_step_shrink"] < 1.5
+            and j["count"] > 0
+            and j["closed_form_max_error_m_per_s2"] < 1e-6
+        )
     c8 = ClaimResult(
-        claim="C8", holds=bool(ok), ours="; ".join(parts),
-        links=[f"{NAME}/{i}_joint_accelerations.png" for i in runs] + [f"{NAME}/jumps_{i}.csv" for i in runs],
+        claim="C8",
+        holds=bool(ok),
+        ours="; ".join(parts),
+        links=[f"{NAME}/{i}_joint_accelerations.png" for i in runs]
+        + [f"{NAME}/jumps_{i}.csv" for i in runs],
         note="Jumps located from the exact geometry: when joint point J_k crosses a piece junction "
         "its acceleration jumps by |Δκ|ṡ_k²/cos θ_k (ṡ²/r for the tip at a segment → arc), "
         "matched to < 1e-6 m/s² by the FTL rates on either side; every joint behind jumps at "
         "that instant and the computed torque by M·Δq̈. The simulation's logged q, q̇ "
-        "(Δt = log period) also stay within max-rate·Δt.")
+        "(Δt = log period) also stay within max-rate·Δt.",
+    )
     # C9
     parts, verdicts = [], []
     for run_id, r in runs.items():
         scale = r["scale"]
-        value = f"{r['peak_kgf_cm']:.1f} kgf·cm" if scale == "lab" else f"{r['peak_kgf_m']:.1f} kgf·m"
+        value = (
+            f"{r['peak_kgf_cm']:.1f} kgf·cm" if scale == "lab" else f"{r['peak_kgf_m']:.1f} kgf·m"
+        )
         below = r["peak_N_m"] < r["bound_N_m"] if scale == "um" else r["peak_N_m"] <= r["bound_N_m"]
         verdicts.append(below)
-        parts.append(f"{run_id} ({r['gravity']}): peak {value} at {r['peak_joint']} "
-                     f"({'within' if below else 'above'} {BOUND_TEXT[scale]}; inverse dynamics "
-                     f"along the plan: {r['sim_vs_inverse_dynamics_peak_rel']:.1%} off the peak; "
-                     f"horizontal-arm static base moment {r['horizontal_static_base_kgf_m']:.3g} kgf·m)")
+        parts.append(
+            f"{run_id} ({r['gravity']}): peak {value} at {r['peak_joint']} "
+            f"({'within' if below else 'above'} {BOUND_TEXT[scale]}; inverse dynamics "
+            f"along the plan: {r['sim_vs_inverse_dynamics_peak_rel']:.1%} off the peak; "
+            f"horizontal-arm static base moment {r['horizontal_static_base_kgf_m']:.3g} kgf·m)"
+        )
     holds = True if all(verdicts) else (False if not any(verdicts) else None)
     c9 = ClaimResult(
-        claim="C9", holds=holds, ours="; ".join(parts),
+        claim="C9",
+        holds=holds,
+        ours="; ".join(parts),
         links=[f"{NAME}/{i}_joint_torques.png" for i in runs] + links,
         note="Computed-torque drive: the torque is the arm's inverse dynamics along the plan "
         "plus the feedback's share (largest just after the big acceleration jumps, which the "
@@ -555,5 +719,6 @@ def claims(summary: dict) -> list[ClaimResult]:
         "follow-the-leader holds every joint on the path, the first included, so the base "
         "rides an actuated planar carriage along the path (the text hangs it at a fixed "
         "(x0, y0, z0)); the φ1/ψ1 torques are for that moving base, and the carriage's forces "
-        "(summary.json, 'carriage') come on top of them.")
+        "(summary.json, 'carriage') come on top of them.",
+    )
     return [c7, c8, c9]

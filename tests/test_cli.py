@@ -1,6 +1,5 @@
 """The `workbench` command: listing, runs, studies, bad input (one line, exit code 2)."""
 
-import json
 import subprocess
 import sys
 
@@ -26,7 +25,9 @@ def test_list_names_every_scenario_and_study(capsys):
 def test_every_command_has_help(command):
     out = subprocess.run(
         [sys.executable, "-m", "workbench.cli", command, "--help"],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert out.returncode == 0 and "usage:" in out.stdout
 
@@ -37,25 +38,42 @@ def test_every_command_has_help(command):
         (["run", "puma-nowhere"], "scenario = 'puma-nowhere': unknown; valid names: "),
         (["study", "nope"], "study = 'nope': unknown; valid names: "),
         (["run", "puma-sphere-position", "--set", "path.depth=-0.001"], "path.depth = -0.001"),
-        (["run", "puma-sphere-position", "--set", "drive.k1=[100, 100, -1, 90, 90, 90]"], "drive.k1[2] = -1"),
+        (
+            ["run", "puma-sphere-position", "--set", "drive.k1=[100, 100, -1, 90, 90, 90]"],
+            "drive.k1[2] = -1",
+        ),
         (["run", "puma-sphere-position", "--set", "path.colour=red"], "'colour' is not a field"),
-        (["run", "puma-sphere-position", "--set", "path.knots=many"], "path.knots = 'many': expected an integer"),
-        (["run", "puma-sphere-position", "--set", "contact.model=hertz"], "contact.model = 'hertz'"),
+        (
+            ["run", "puma-sphere-position", "--set", "path.knots=many"],
+            "path.knots = 'many': expected an integer",
+        ),
+        (
+            ["run", "puma-sphere-position", "--set", "contact.model=hertz"],
+            "contact.model = 'hertz'",
+        ),
         (["run", "puma-sphere-position", "--duration", "-1"], "--duration = -1.0"),
         (["run", "puma-sphere-position", "--set", "robot_base=[3, 0, 0.66]"], "path knot 1 of 9"),
         (["run", "puma-zsurface-position", "--set", "path.section_end=[0.0, 0.95]"], "y = 0.95"),
         (["run", "puma-zsurface-position", "--set", "contact.model=kelvin_voigt"], "kelvin_voigt"),
         (["diagram", "puma-sphere-position", "--out", "x.png"], "--out = 'x.png'"),
         (["run", "puma-sphere-position", "--duration", "inf"], "--duration = inf: a finite time"),
-        (["run", "puma-sphere-position", "--set", "path.traverse_time=.inf"], "path.traverse_time = inf"),
-        (["run", "puma-sphere-force", "--set", "force_control.desired_force=.inf"],
-         "force_control.desired_force = inf"),
+        (
+            ["run", "puma-sphere-position", "--set", "path.traverse_time=.inf"],
+            "path.traverse_time = inf",
+        ),
+        (
+            ["run", "puma-sphere-force", "--set", "force_control.desired_force=.inf"],
+            "force_control.desired_force = inf",
+        ),
         (["run", "puma-sphere-position", "--record", "/nonexistent-dir/r.html"], "--record = "),
         (["run", "puma-sphere-position", "--out", "/etc/hostname"], "--out = '/etc/hostname'"),
         (["study", "puma-force", "--quick", "--out", "/etc/hostname"], "--out = '/etc/hostname'"),
         (["study", "puma-force", "--quick", "--workers", "0"], "--workers = 0"),
         # A knot out of reach inside a study is bad input too, found before any worker runs.
-        (["study", "puma-force", "--quick", "--set", "robot_base=[5, 0, 0.66]"], "path knot 1 of 7"),
+        (
+            ["study", "puma-force", "--quick", "--set", "robot_base=[5, 0, 0.66]"],
+            "path knot 1 of 7",
+        ),
     ],
 )
 def test_bad_input_is_one_line_with_exit_code_2(capsys, argv, message):
@@ -66,34 +84,63 @@ def test_bad_input_is_one_line_with_exit_code_2(capsys, argv, message):
 
 
 def test_bad_input_leaves_no_report(capsys, tmp_path):
-    code, _, _ = run_cli(capsys, "study", "puma-position", "--quick", "--out", str(tmp_path),
-                         "--set", "path.depth=-1")
+    code, _, _ = run_cli(
+        capsys,
+        "study",
+        "puma-position",
+        "--quick",
+        "--out",
+        str(tmp_path),
+        "--set",
+        "path.depth=-1",
+    )
     assert code == 2
     assert list(tmp_path.iterdir()) == []
 
 
 def test_diagram_writes_graphviz(capsys, tmp_path):
     out = tmp_path / "puma.dot"
-    code, _, _ = run_cli(capsys, "diagram", "puma-sphere-position", "--out", str(out),
-                         "--set", "contact.model=kelvin_voigt")
+    code, _, _ = run_cli(
+        capsys,
+        "diagram",
+        "puma-sphere-position",
+        "--out",
+        str(out),
+        "--set",
+        "contact.model=kelvin_voigt",
+    )
     assert code == 0
     dot = out.read_text()
-    for system in ("plant", "joint_trajectory", "drive.pd_regulator", "drive.dc_motor",
-                   "tool_contact_force"):
+    for system in (
+        "plant",
+        "joint_trajectory",
+        "drive.pd_regulator",
+        "drive.dc_motor",
+        "tool_contact_force",
+    ):
         assert system in dot
 
 
 def test_run_writes_timeseries(capsys, tmp_path):
-    code, out, _ = run_cli(capsys, "run", "puma-sphere-position", "--duration", "0.05",
-                           "--set", "contact.model=kelvin_voigt", "--out", str(tmp_path))
+    code, out, _ = run_cli(
+        capsys,
+        "run",
+        "puma-sphere-position",
+        "--duration",
+        "0.05",
+        "--set",
+        "contact.model=kelvin_voigt",
+        "--out",
+        str(tmp_path),
+    )
     assert code == 0 and "real time" in out
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[:2] == ["t", "q1"] and "f_normal" in header and "error6" in header
 
 
 def test_unknown_names_list_every_registered_one(capsys):
-    from diagrams import scenarios
-    from studies import studies
+    from workbench.diagrams import scenarios
+    from workbench.studies import studies
 
     for command, registry in (("run", scenarios()), ("study", studies())):
         code, _, err = run_cli(capsys, command, "nope")

@@ -40,7 +40,11 @@ def test_default_config_is_the_dissertations_law():
     config = ContactConfig()
     config.validate()
     assert (config.model, config.stiffness, config.damping, config.friction) == (
-        "hydroelastic", C, K, F)
+        "hydroelastic",
+        C,
+        K,
+        F,
+    )
     assert config.operating_depth == 0.002 and config.tissue_thickness is None
 
 
@@ -199,8 +203,10 @@ def _press(surface, config, depth, velocity=0.0, steps=5):
     inspector = scene_graph.model_inspector()
     for i in range(results.num_hydroelastic_contacts()):
         info = results.hydroelastic_contact_info(i)
-        on_tool = plant.GetBodyFromFrameId(
-            inspector.GetFrameId(info.contact_surface().id_M())).index() == tool.index()
+        on_tool = (
+            plant.GetBodyFromFrameId(inspector.GetFrameId(info.contact_surface().id_M())).index()
+            == tool.index()
+        )
         force += info.F_Ac_W().translational() * (1 if on_tool else -1)
     return force.dot(nu), joint.get_translation(context), joint.get_translation_rate(context)
 

@@ -74,8 +74,9 @@ def test_rates_are_the_derivatives_of_the_references():
 def test_second_base_mirrors_the_first_and_keeps_margins():
     path, _, bases, plan = _plan(2)
     assert_allclose(bases[1].translation(), [-0.72, 0.72, 0.0], atol=1e-15)
-    assert_allclose(bases[1].rotation().matrix(), RotationMatrix.MakeZRotation(np.pi).matrix(),
-                    atol=1e-15)
+    assert_allclose(
+        bases[1].rotation().matrix(), RotationMatrix.MakeZRotation(np.pi).matrix(), atol=1e-15
+    )
     # Robot 2 runs robot 1's joint path backwards (θ1, θ2, d3): the same ranges and margins.
     assert_allclose(plan.theta[1, :, :3], plan.theta[0, ::-1, :3], atol=1e-12)
     # Margins over the whole path: ≥ 7° to every joint limit, ≥ 8 mm to every stroke end.
@@ -94,8 +95,11 @@ def _shifted_path(dx, dy, duration=5.0):
 
 def test_a_path_leaving_a_workspace_names_robot_time_and_point():
     path = _shifted_path(0.6, 0.6)  # robot 1's grasp point ends near its joint-1 axis
-    with pytest.raises(WorkbenchInputError, match=r"robot mango\d: the body path .* t = [\d.]+ s, "
-                       r"point p_S = \(.*\) m"):
+    with pytest.raises(
+        WorkbenchInputError,
+        match=r"robot mango\d: the body path .* t = [\d.]+ s, "
+        r"point p_S = \(.*\) m",
+    ):
         plan_cooperative_carry(path, appendix1_grasps(), appendix1_bases(), TIMES)
 
 
@@ -109,8 +113,11 @@ def test_a_stroke_reference_beyond_150_mm_is_refused():
 
 def test_grasp_points_the_robots_cannot_reach_together():
     far = [np.array([0.05, 0.0, 0.0]), np.array([-0.6, 0.0, 0.0])]  # 0.65 m apart
-    with pytest.raises(WorkbenchInputError, match=r"grasps = .*cannot reach their grasp points "
-                       r"together: robot mango2"):
+    with pytest.raises(
+        WorkbenchInputError,
+        match=r"grasps = .*cannot reach their grasp points "
+        r"together: robot mango2",
+    ):
         plan_cooperative_carry(appendix1_body_path(), far, appendix1_bases(), TIMES)
     same = [np.array([0.05, 0.0, 0.0])] * 2
     with pytest.raises(WorkbenchInputError, match="same point"):
@@ -134,8 +141,12 @@ def test_gripper_height_out_of_the_rod_stroke():
     ],
 )
 def test_bad_arguments(kwargs, match):
-    args = dict(body_path=appendix1_body_path(), grasps=appendix1_grasps(),
-                bases=appendix1_bases(), times=TIMES)
+    args = dict(
+        body_path=appendix1_body_path(),
+        grasps=appendix1_grasps(),
+        bases=appendix1_bases(),
+        times=TIMES,
+    )
     args.update(kwargs)
     with pytest.raises(WorkbenchInputError, match=match):
         plan_cooperative_carry(**args)

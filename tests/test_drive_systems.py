@@ -94,8 +94,9 @@ def test_pd_regulator_matches_text_law(seed):
     regulator.GetInputPort("desired_state").FixValue(context, np.r_[phi_star, phi_dot_star])
     regulator.GetInputPort("estimated_state").FixValue(context, np.r_[phi, phi_dot])
     u = regulator.GetOutputPort("control").Eval(context)
-    expected = [-k1[i] * (phi[i] - phi_star[i]) - k2[i] * (phi_dot[i] - phi_dot_star[i])
-                for i in range(n)]
+    expected = [
+        -k1[i] * (phi[i] - phi_star[i]) - k2[i] * (phi_dot[i] - phi_dot_star[i]) for i in range(n)
+    ]
     assert_allclose(u, expected, rtol=1e-13, atol=1e-15)
 
 
@@ -208,8 +209,11 @@ def _run_implicit_discrete():
     monitor = AddDriveMonitor(builder, plant, actuators, source.get_output_port(), TEST_DRIVE)
     logs = [
         LogVectorOutput(port, builder, publish_period=H)
-        for port in (plant.get_state_output_port(), plant.get_net_actuation_output_port(),
-                     monitor.torque)
+        for port in (
+            plant.get_state_output_port(),
+            plant.get_net_actuation_output_port(),
+            monitor.torque,
+        )
     ]
     simulator = Simulator(builder.Build())
     simulator.AdvanceTo(T_END)
@@ -238,8 +242,13 @@ def runs():
     state_a, actuation_a, monitor_a = _run_implicit_discrete()
     state_b = _run_explicit_continuous()
     assert_allclose(state_a.sample_times(), state_b.sample_times())
-    return dict(t=state_a.sample_times(), x_a=state_a.data(), u_a=actuation_a.data(),
-                M_a=monitor_a.data(), x_b=state_b.data())
+    return dict(
+        t=state_a.sample_times(),
+        x_a=state_a.data(),
+        u_a=actuation_a.data(),
+        M_a=monitor_a.data(),
+        x_b=state_b.data(),
+    )
 
 
 def test_test_arm_is_as_stiff_as_the_text_wrist():
@@ -266,8 +275,9 @@ def test_implicit_plant_pd_tracks_like_the_explicit_chain(runs):
     shifted_a, shifted_b = x_a[:, 1:][:, late[:-1]], x_b[:, :-1][:, late[:-1]]
     assert_allclose(shifted_a[:2], shifted_b[:2], rtol=0, atol=2e-4)
     for joint in range(2):
-        assert_allclose(shifted_a[2 + joint], shifted_b[2 + joint], rtol=0,
-                        atol=H * AMPLITUDE[joint] * OMEGA**2)
+        assert_allclose(
+            shifted_a[2 + joint], shifted_b[2 + joint], rtol=0, atol=H * AMPLITUDE[joint] * OMEGA**2
+        )
     assert np.abs(v_a - v_b).max() > 0  # Two genuinely different simulations.
 
 
@@ -290,8 +300,11 @@ def test_monitor_torque_equals_the_torque_the_plant_applied(runs):
     for n in range(x_a.shape[1] - 1):
         plant.SetPositionsAndVelocities(context, x_a[:, n])
         v_dot = (x_a[2:, n + 1] - x_a[2:, n]) / H
-        tau[:, n + 1] = (plant.CalcMassMatrix(context) @ v_dot + plant.CalcBiasTerm(context)
-                         - plant.CalcGravityGeneralizedForces(context))
+        tau[:, n + 1] = (
+            plant.CalcMassMatrix(context) @ v_dot
+            + plant.CalcBiasTerm(context)
+            - plant.CalcGravityGeneralizedForces(context)
+        )
     assert_allclose(tau[:, 1:], M_a[:, 1:], rtol=0, atol=1e-8)
 
 

@@ -104,8 +104,11 @@ def _csc_by_root_finding(p0, theta0, p1, theta1, radius, sense1, sense2):
 
     grid = np.linspace(0, 2 * math.pi, 7201)
     values = [f(a) for a in grid]
-    roots = [brentq(f, a, b, xtol=1e-15) for a, b, fa, fb in
-             zip(grid[:-1], grid[1:], values[:-1], values[1:]) if fa * fb < 0]
+    roots = [
+        brentq(f, a, b, xtol=1e-15)
+        for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:])
+        if fa * fb < 0
+    ]
     solutions = []
     for psi in roots:
         straight = float(u(psi) @ w(psi))
@@ -201,8 +204,15 @@ def test_default_fold_is_c1_starts_at_the_arm_and_ends_in_plan_path(appendix2, r
 
 def test_fold_radius_other_than_r_and_its_curvature(appendix2):
     radius, fold_radius, entry = 0.055, 0.09, 0.15
-    folded = plan_folded_path(appendix2, radius, SNAKEMAN, [-0.9, -0.3], [1, 0],
-                              fold_radius=fold_radius, entry_length=entry)
+    folded = plan_folded_path(
+        appendix2,
+        radius,
+        SNAKEMAN,
+        [-0.9, -0.3],
+        [1, 0],
+        fold_radius=fold_radius,
+        entry_length=entry,
+    )
     _assert_c1(folded.path, [radius, fold_radius])
     fold = np.linspace(0, folded.s_mouth, 5001)
     kappa = np.abs(folded.path.curvature(fold))
@@ -380,13 +390,20 @@ def test_velocity_jump_check_sees_a_kinked_fold(appendix2):
             r"tunnel\.wall_a segment 2",
         ),
         # The base on wall B's vertical x = 0.08, the arm lying left of it: touching.
-        ({"initial_base": [0.08, -0.06], "initial_heading": [-1.0, 0.0]},
-         r"crosses or touches tunnel\.wall_b segment 0"),
+        (
+            {"initial_base": [0.08, -0.06], "initial_heading": [-1.0, 0.0]},
+            r"crosses or touches tunnel\.wall_b segment 0",
+        ),
     ],
 )
 def test_bad_input_names_the_parameter(appendix2, kwargs, message):
-    arguments = {"tunnel": appendix2, "radius": 0.06, "link_lengths": SNAKEMAN,
-                 "initial_base": [-0.8, -0.2], "initial_heading": [1.0, 0.0]}
+    arguments = {
+        "tunnel": appendix2,
+        "radius": 0.06,
+        "link_lengths": SNAKEMAN,
+        "initial_base": [-0.8, -0.2],
+        "initial_heading": [1.0, 0.0],
+    }
     arguments.update(kwargs)
     with pytest.raises(WorkbenchInputError, match=message):
         plan_folded_path(**arguments)
@@ -400,11 +417,19 @@ def test_links_cutting_a_wall_beside_a_clear_path_are_rejected(appendix2):
     tunnel_path = plan_path(appendix2, r)
     tip = tunnel_path.point(0.0) - np.array([fold_radius, fold_radius])
     base = tip - np.array([0.7, 0.0])
-    quarter = Arc(tip + [0, fold_radius], fold_radius, 1, -math.pi / 2, math.pi / 2, 0.7,
-                  0.7 + fold_radius * math.pi / 2)
+    quarter = Arc(
+        tip + [0, fold_radius],
+        fold_radius,
+        1,
+        -math.pi / 2,
+        math.pi / 2,
+        0.7,
+        0.7 + fold_radius * math.pi / 2,
+    )
     shift = quarter.s1
     pieces = [Segment(base, tip, 0.0, 0.7), quarter] + [
-        dataclasses.replace(p, s0=p.s0 + shift, s1=p.s1 + shift) for p in tunnel_path.pieces]
+        dataclasses.replace(p, s0=p.s0 + shift, s1=p.s1 + shift) for p in tunnel_path.pieces
+    ]
     by_hand = TangentArcPath(pieces)
     _assert_c1(by_hand, [r, fold_radius])
     assert path_wall_clearance(by_hand, appendix2) > 0.01
@@ -413,8 +438,9 @@ def test_links_cutting_a_wall_beside_a_clear_path_are_rejected(appendix2):
     assert _least_link_wall_distance(joints, appendix2)[0] == 0.0
     message = r"LSL \(0\.09425 m\): a link touches tunnel\.wall_a segment 1"
     with pytest.raises(WorkbenchInputError, match=message) as error:
-        plan_folded_path(appendix2, r, SNAKEMAN, base, [1, 0], fold_radius=fold_radius,
-                         entry_length=0.0)
+        plan_folded_path(
+            appendix2, r, SNAKEMAN, base, [1, 0], fold_radius=fold_radius, entry_length=0.0
+        )
     assert "RSR: its tangent" in str(error.value)  # the other way round runs into the wall
 
 

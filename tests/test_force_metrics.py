@@ -71,17 +71,21 @@ def test_second_order_step_is_the_transfer_functions_step(zeta, tau):
     k_pf = 2500.0
     t = np.linspace(0.0, 0.5, 2001)
     w = math.sqrt(k_pf)
-    _, y = signal.step(signal.lti([tau * k_pf, k_pf] if tau else [k_pf], [1.0, 2 * zeta * w, k_pf]), T=t)
+    _, y = signal.step(
+        signal.lti([tau * k_pf, k_pf] if tau else [k_pf], [1.0, 2 * zeta * w, k_pf]), T=t
+    )
     np.testing.assert_allclose(second_order_step(t, k_pf, zeta, tau), y, atol=1e-6)
 
 
 @pytest.mark.parametrize("zeta", [0.3, 0.7])
 def test_second_order_overshoot_closed_form(zeta):
     m = second_order_step_metrics(400.0, zeta)
-    assert m["overshoot"] == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)),
-                                           rel=1e-6)
+    assert m["overshoot"] == pytest.approx(
+        math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-6
+    )
     assert second_order_step_metrics(400.0, 1.0)["settling_time"] == pytest.approx(
-        critical_settling_time(400.0), rel=1e-4)
+        critical_settling_time(400.0), rel=1e-4
+    )
 
 
 def test_the_tissue_zero_makes_a_critical_loop_overshoot():
@@ -89,23 +93,34 @@ def test_the_tissue_zero_makes_a_critical_loop_overshoot():
     # its peak is a·e^(−(a + 1)/a) at u = (a + 1)/a; for τω ≤ 1 there is none.
     k_pf, tau = 40000.0, 0.01  # τω = 2
     assert second_order_step_metrics(k_pf, 1.0, tau)["overshoot"] == pytest.approx(
-        math.exp(-2.0), rel=1e-6)
+        math.exp(-2.0), rel=1e-6
+    )
     assert second_order_step_metrics(2500.0, 1.0, tau)["overshoot"] == 0.0  # τω = 0.5
 
 
 def test_effective_damping_ratio_terms():
     assert effective_damping_ratio(400.0, 30.0, stiffness=K_P) == pytest.approx(0.75)
     # k_pf = 2500, k_vf = 100: + k_pf·k_v/k_p = 25 and h·k_p/m = 26.67 [1/s]
-    assert effective_damping_ratio(2500.0, 100.0, stiffness=K_P, damping=K_V, mass=M,
-                                   time_step=1e-3) == pytest.approx((100 + 25 + 80 / 3) / 100)
+    assert effective_damping_ratio(
+        2500.0, 100.0, stiffness=K_P, damping=K_V, mass=M, time_step=1e-3
+    ) == pytest.approx((100 + 25 + 80 / 3) / 100)
     with pytest.raises(WorkbenchInputError, match="time_step"):
         effective_damping_ratio(400.0, 30.0, stiffness=K_P, time_step=-1e-3)
 
 
 def _discrete(h, k_pf, k_vf, seconds, k_v=K_V):
     n = int(round(seconds / h))
-    f = discrete_force_step(k_pf, k_vf, stiffness=K_P, damping=k_v, mass=M, time_step=h,
-                            f_start=10.0, f_desired=20.0, num_steps=n)
+    f = discrete_force_step(
+        k_pf,
+        k_vf,
+        stiffness=K_P,
+        damping=k_v,
+        mass=M,
+        time_step=h,
+        f_start=10.0,
+        f_desired=20.0,
+        num_steps=n,
+    )
     return np.arange(n + 1) * h, f
 
 
@@ -130,8 +145,7 @@ def test_discrete_equivalent_poles_are_the_recursions():
     # The recursion's error d_n = f_n − f_d obeys d_(n+2) = (z1 + z2)·d_(n+1) − z1·z2·d_n with
     # z = exp(s·h) at the poles s² + 2ζ_eq·ω_eq·s + ω_eq² = 0.
     h, k_pf, k_vf = 1e-3, 2500.0, 30.0
-    w, zeta = discrete_equivalent_loop(k_pf, k_vf, stiffness=K_P, damping=K_V, mass=M,
-                                       time_step=h)
+    w, zeta = discrete_equivalent_loop(k_pf, k_vf, stiffness=K_P, damping=K_V, mass=M, time_step=h)
     assert zeta < 1
     s = complex(-zeta * w, w * math.sqrt(1 - zeta**2))
     z = np.exp(s * h)
@@ -148,14 +162,17 @@ def test_discrete_equivalent_ratio_is_the_first_order_shift_and_an_added_mass():
     k_pf, k_vf = 2500.0, 100.0
     for h in (1e-4, 1e-5):
         shift = h * K_P / M / (2 * math.sqrt(k_pf))
-        _, zeta_eq = discrete_equivalent_loop(k_pf, k_vf, stiffness=K_P, damping=0.0, mass=M,
-                                              time_step=h)
+        _, zeta_eq = discrete_equivalent_loop(
+            k_pf, k_vf, stiffness=K_P, damping=0.0, mass=M, time_step=h
+        )
         zeta_eff = effective_damping_ratio(k_pf, k_vf, stiffness=K_P, mass=M, time_step=h)
         assert abs(zeta_eq - zeta_eff) < 0.15 * shift  # 0.094 measured
-        _, zeta_eq = discrete_equivalent_loop(k_pf, k_vf, stiffness=K_P, damping=K_V, mass=M,
-                                              time_step=h)
-        zeta_eff = effective_damping_ratio(k_pf, k_vf, stiffness=K_P, damping=K_V, mass=M,
-                                           time_step=h)
+        _, zeta_eq = discrete_equivalent_loop(
+            k_pf, k_vf, stiffness=K_P, damping=K_V, mass=M, time_step=h
+        )
+        zeta_eff = effective_damping_ratio(
+            k_pf, k_vf, stiffness=K_P, damping=K_V, mass=M, time_step=h
+        )
         assert zeta_eq < zeta_eff - 0.4 * shift  # the added mass: −0.48 measured
         added = M + h * K_V * (1 - M * k_pf / K_P)
         assert abs(zeta_eq - zeta_eff * math.sqrt(M / added)) < 0.15 * shift  # 0.087

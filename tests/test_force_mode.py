@@ -2,10 +2,9 @@
 
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
 
-from diagrams import get_scenario
-from diagrams.puma_massage import MakePumaMassageDiagram
+from workbench.diagrams import get_scenario
+from workbench.diagrams.puma_massage import MakePumaMassageDiagram
 from workbench.errors import WorkbenchInputError
 from workbench.systems.tool_mode_switch import FORCE_MODE, POSITION_MODE, ToolModeSwitch
 
@@ -110,11 +109,17 @@ def test_force_control_holds_the_desired_force_at_rest():
 def test_switch_on_first_contact_has_no_force_jump():
     """Position mode presses c·h = 10 N; on first contact the law takes over towards 20 N."""
     entry = get_scenario("puma-sphere-force")
-    scenario = entry.load({
-        "contact.model": "kelvin_voigt", "log_period": 0.001, "path.depth": 0.001,
-        "tool.standoff": 0.0, "force_control.switch": "contact",
-        "force_control.contact_threshold": 6.0, "duration": 1.2,
-    })
+    scenario = entry.load(
+        {
+            "contact.model": "kelvin_voigt",
+            "log_period": 0.001,
+            "path.depth": 0.001,
+            "tool.standoff": 0.0,
+            "force_control.switch": "contact",
+            "force_control.contact_threshold": 6.0,
+            "duration": 1.2,
+        }
+    )
     run, _ = entry.simulate(scenario)
     assert run.switch_time is not None and 0.2 < run.switch_time < 0.6
     i = int(np.argmax(run.mode == FORCE_MODE))
@@ -123,8 +128,8 @@ def test_switch_on_first_contact_has_no_force_jump():
     # The tool was already in contact (law (9)'s damping jumps the force at first touch, not
     # the switch): across the switch the force changes step by step no faster than it did
     # while the arm pressed it in before.
-    before = np.max(np.abs(np.diff(f[i - 15:i])))
-    after = np.max(np.abs(np.diff(f[i - 1:i + 15])))
+    before = np.max(np.abs(np.diff(f[i - 15 : i])))
+    after = np.max(np.abs(np.diff(f[i - 1 : i + 15])))
     assert before > 0.0 and after <= 1.5 * before, (before, after)
     # And the law then brings it to f_d.
     assert f[-1] == pytest.approx(20.0, rel=0.01)

@@ -49,8 +49,9 @@ def _simulate(body_path, grasps, bases, sample_times):
         source = builder.AddSystem(TrajectorySource(plan.joint_trajectory(i), 1))
         gain = builder.AddSystem(MatrixGain(select))
         builder.Connect(source.get_output_port(), gain.get_input_port())
-        builder.Connect(gain.get_output_port(),
-                        plant.get_desired_state_input_port(robot.model_instance))
+        builder.Connect(
+            gain.get_output_port(), plant.get_desired_state_input_port(robot.model_instance)
+        )
     sensor = builder.AddSystem(GraspForces(scene.grasps))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
@@ -69,8 +70,9 @@ def _simulate(body_path, grasps, bases, sample_times):
         a = plant.get_body_spatial_accelerations_output_port().Eval(context)[box_index]
         contacts = plant.get_contact_results_output_port().Eval(context)
         n_contacts = contacts.num_hydroelastic_contacts() + contacts.num_point_pair_contacts()
-        out.append((grasp_forces(plant, context, scene.grasps), a.translational(), port,
-                    n_contacts))
+        out.append(
+            (grasp_forces(plant, context, scene.grasps), a.translational(), port, n_contacts)
+        )
     return out
 
 
@@ -96,8 +98,12 @@ def _ox_layout():
     by π about the box's vertical. The box moves 0.08 m along +Ox in 0.8 s after 0.3 s at rest."""
     c0 = np.array([-0.36, 0.36, BOX_SIZE[2] / 2 + LIFT])
     grasps = [np.array([0.0, -BOX_SIZE[1] / 2, 0.0]), np.array([0.0, BOX_SIZE[1] / 2, 0.0])]
-    path = BodyPath(RigidTransform(c0 - [0.04, 0, 0]), RigidTransform(c0 + [0.04, 0, 0]),
-                    duration=0.8, start_time=0.3)
+    path = BodyPath(
+        RigidTransform(c0 - [0.04, 0, 0]),
+        RigidTransform(c0 + [0.04, 0, 0]),
+        duration=0.8,
+        start_time=0.3,
+    )
     R = RotationMatrix.MakeZRotation(-np.pi / 4)
     p_B = np.array([-0.36, 0.36, 0.0])
     q1 = c0 + grasps[0]
@@ -130,7 +136,9 @@ def test_grasp_forces_system_ports():
     plant.Finalize()
     system = GraspForces(scene.grasps)
     assert [system.get_input_port(i).get_name() for i in range(2)] == [
-        "reaction_forces", "body_poses"]
+        "reaction_forces",
+        "body_poses",
+    ]
     assert system.get_output_port().get_name() == "grasp_forces"
     assert system.get_output_port().size() == 6
     assert plant.num_constraints() == 2

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from diagrams import ScenarioEntry
-from diagrams.mango_carry import (
+from workbench.diagrams import ScenarioEntry
+from workbench.diagrams.mango_carry import (
     MakeMangoCarryDiagram,
     PlanMangoCarry,
     SimulateMangoCarry,
 )
-from diagrams.mango_scenario import MangoScenario
+from workbench.diagrams.mango_scenario import MangoScenario
 from workbench.errors import WorkbenchInputError
 from workbench.mango_metrics import pose_tracking_error
 from workbench.mango_model import BOX_MASS
@@ -25,8 +25,9 @@ G = 9.81
 
 def _entry(name="mango-carry"):
     # What the lead registers in diagrams/__init__.py.
-    return ScenarioEntry(name, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry,
-                         PlanMangoCarry)
+    return ScenarioEntry(
+        name, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
+    )
 
 
 def _run(name="mango-carry", **overrides):
@@ -55,8 +56,9 @@ def test_entry_loads_and_the_diagram_has_its_ports():
 
 @pytest.mark.parametrize("kind", ["ideal", "pneumatic"])
 def test_held_still_in_the_air_the_grasps_carry_the_weight(kind):
-    run, _ = _run(**{"drive.kind": kind, "path.lift": 0.02, "path.start_time": 10.0,
-                     "duration": 0.4})
+    run, _ = _run(
+        **{"drive.kind": kind, "path.lift": 0.02, "path.start_time": 10.0, "duration": 0.4}
+    )
     late = run.t >= 0.2
     total = run.grasp_forces[:, late].sum(axis=0)
     assert_allclose(total[:, 2], BOX_MASS * G, atol=1e-4)  # upwards, on the box
@@ -67,8 +69,15 @@ def test_held_still_in_the_air_the_grasps_carry_the_weight(kind):
 
 def test_moving_in_the_air_the_grasp_forces_obey_newton():
     h = 0.001
-    run, _ = _run(**{"drive.kind": "ideal", "path.lift": 0.02, "duration": 1.0,
-                     "log_period": h, "time_step": h})
+    run, _ = _run(
+        **{
+            "drive.kind": "ideal",
+            "path.lift": 0.02,
+            "duration": 1.0,
+            "log_period": h,
+            "time_step": h,
+        }
+    )
     a = np.diff(run.box_velocity[:, 3:], axis=0) / h  # the plant's own discrete step
     # Unsampled ports (mango_plant_config): the forces logged at t_k are those of the step
     # from t_k to t_k+1.
@@ -123,20 +132,30 @@ def test_three_robots_carry_the_box():
     assert np.all(np.abs(run.grasp_forces[:, run.t >= 0.1, 2]) < 0.2)
 
 
-@pytest.mark.parametrize("overrides, match", [
-    ({"drive.pneumatic.air.supply_pressure_gauge": 0.0},
-     r"drive\.pneumatic\.air\.supply_pressure_gauge = 0\.0"),
-    ({"drive.pneumatic.cylinder.bore": -0.032}, r"drive\.pneumatic\.cylinder\.bore = -0\.032"),
-    ({"drive.pneumatic.cylinder.stroke": 0.1},
-     r"stroke reference q1 of robot mango1 at t = .* outside .*cylinder\.stroke \[0, 100\] mm"),
-    ({"path.travel": [1.0, 1.0]}, r"robot mango2: at the start pose the grasp point out of "
-                                  r"its workspace at t = 0 s, point p_S = \("),
-    ({"drive.kind": "hydraulic"}, r"drive\.kind = 'hydraulic'"),
-    ({"path.lift": -0.01}, r"path\.lift"),
-    ({"robots": [{"base": [0, 0, 0]}]}, r"robots"),
-    ({"log_period": 0.01}, r"log_period = 0\.01: a whole multiple of time_step = 0\.004 s"),
-    ({"log_period": 0.0080001}, r"log_period = 0\.0080001: a whole multiple"),
-])
+@pytest.mark.parametrize(
+    "overrides, match",
+    [
+        (
+            {"drive.pneumatic.air.supply_pressure_gauge": 0.0},
+            r"drive\.pneumatic\.air\.supply_pressure_gauge = 0\.0",
+        ),
+        ({"drive.pneumatic.cylinder.bore": -0.032}, r"drive\.pneumatic\.cylinder\.bore = -0\.032"),
+        (
+            {"drive.pneumatic.cylinder.stroke": 0.1},
+            r"stroke reference q1 of robot mango1 at t = .* outside .*cylinder\.stroke \[0, 100\] mm",
+        ),
+        (
+            {"path.travel": [1.0, 1.0]},
+            r"robot mango2: at the start pose the grasp point out of "
+            r"its workspace at t = 0 s, point p_S = \(",
+        ),
+        ({"drive.kind": "hydraulic"}, r"drive\.kind = 'hydraulic'"),
+        ({"path.lift": -0.01}, r"path\.lift"),
+        ({"robots": [{"base": [0, 0, 0]}]}, r"robots"),
+        ({"log_period": 0.01}, r"log_period = 0\.01: a whole multiple of time_step = 0\.004 s"),
+        ({"log_period": 0.0080001}, r"log_period = 0\.0080001: a whole multiple"),
+    ],
+)
 def test_bad_input_names_the_parameter(overrides, match):
     entry = _entry()
     with pytest.raises(WorkbenchInputError, match=match):
@@ -144,9 +163,12 @@ def test_bad_input_names_the_parameter(overrides, match):
 
 
 def test_a_body_path_leaving_a_workspace_names_robot_time_and_point():
-    with pytest.raises(WorkbenchInputError, match=r"robot mango2: the body path takes the grasp "
-                       r"point out of its workspace at t = 3\.7 s, point p_S = \(-0\.08094, "
-                       r"0\.7098, 0\.025\) m"):
+    with pytest.raises(
+        WorkbenchInputError,
+        match=r"robot mango2: the body path takes the grasp "
+        r"point out of its workspace at t = 3\.7 s, point p_S = \(-0\.08094, "
+        r"0\.7098, 0\.025\) m",
+    ):
         _entry("mango-carry-3").check({"path.travel": [0.6, 0.6]})
 
 

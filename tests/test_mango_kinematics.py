@@ -19,6 +19,7 @@ L, D, D_MIN, A, B, M, N, D_RET = 450.0, 35.0, -60.0, 313.71, 110.0, 83.11, 340.0
 
 def modified_dh(alpha, a, d, theta):
     """Craig's ^{i−1}_iT = Rx(α)·Tx(a)·Rz(θ)·Tz(d), as a plain product of four matrices."""
+
     def rx(t):
         c, s = np.cos(t), np.sin(t)
         return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
@@ -73,8 +74,11 @@ def test_fk_broadcasts_over_leading_axes():
 
 def workspace_points():
     """Every outside square on a 41² grid (boundary included) and random annulus points."""
-    points = [np.stack(ws.square_grid(sq, 41), axis=-1).reshape(-1, 2)
-              for name, sq in ws.square_placements().items() if name.startswith("outside")]
+    points = [
+        np.stack(ws.square_grid(sq, 41), axis=-1).reshape(-1, 2)
+        for name, sq in ws.square_placements().items()
+        if name.startswith("outside")
+    ]
     r = mango.REACH_MAX * np.sqrt(RNG.uniform(1e-6, 1.0, 500))
     phi = RNG.uniform(-np.pi, np.pi, 500)
     points.append(np.stack([r * np.cos(phi), r * np.sin(phi)], axis=-1))
@@ -115,8 +119,9 @@ def test_ik_against_least_squares_on_fk(sample):
     def residual(theta):
         return mango.forward_kinematics(theta[0], theta[1], 0.0)[0][:2] - target
 
-    found = least_squares(residual, RNG.uniform(-np.pi, np.pi, 2), xtol=1e-15, ftol=1e-15,
-                          gtol=1e-15)
+    found = least_squares(
+        residual, RNG.uniform(-np.pi, np.pi, 2), xtol=1e-15, ftol=1e-15, gtol=1e-15
+    )
     assert np.abs(found.fun).max() < 1e-12
     theta1_ls, theta2_ls = found.x
     elbow = 1 if np.sin(theta2_ls) >= 0 else -1
@@ -145,15 +150,20 @@ def test_strokes_and_joint_angles_are_inverse():
     for elbow in (+1, -1):
         lo, hi = mango.joint_limits(elbow).T
         theta = lo + RNG.uniform(0, 1, (500, 2)) * (hi - lo)
-        assert_allclose(mango.joint_angles(mango.cylinder_strokes(theta), elbow=elbow), theta,
-                        atol=1e-7)
+        assert_allclose(
+            mango.joint_angles(mango.cylinder_strokes(theta), elbow=elbow), theta, atol=1e-7
+        )
     q = mango.STROKE_LIMITS[:, 0] + RNG.uniform(0, 1, (500, 2)) * np.diff(mango.STROKE_LIMITS).T
     assert_allclose(mango.cylinder_strokes(mango.joint_angles(q)), q, atol=1e-14)
     for mode in ((1, -1), (-1, 1), (-1, -1)):
-        assert_allclose(mango.cylinder_strokes(theta, mode=mode),
-                        np.array(mode) * mango.cylinder_strokes(theta))
-        assert_allclose(mango.joint_angles(mango.cylinder_strokes(theta, mode=mode),
-                                           elbow=-1, mode=mode), theta, atol=1e-7)
+        assert_allclose(
+            mango.cylinder_strokes(theta, mode=mode), np.array(mode) * mango.cylinder_strokes(theta)
+        )
+        assert_allclose(
+            mango.joint_angles(mango.cylinder_strokes(theta, mode=mode), elbow=-1, mode=mode),
+            theta,
+            atol=1e-7,
+        )
 
 
 def test_strokes_are_the_law_of_cosines_of_19_20():
@@ -172,8 +182,9 @@ def test_joint_ranges_from_the_strokes():
     # fold, n − m − D2 = 6.89 mm, before it is retracted
     q = mango.cylinder_strokes(mango.JOINT_LIMITS.T)  # rows: lower ends, upper ends
     assert_allclose(q, [[0.150, 0.150], [0.0, (N - M - D_RET) * 1e-3]], atol=1e-12)
-    assert_allclose(mango.STROKE_LIMITS, [[0.0, 0.150], [(N - M - D_RET) * 1e-3, 0.150]],
-                    atol=1e-12)
+    assert_allclose(
+        mango.STROKE_LIMITS, [[0.0, 0.150], [(N - M - D_RET) * 1e-3, 0.150]], atol=1e-12
+    )
     # travel: 89.89° and 131.56° against the stated 95° and 130°
     assert_allclose(hi - lo, [89.8914, 131.5608], atol=1e-4)
     assert_allclose(mango.joint_limits(-1), -mango.JOINT_LIMITS[:, ::-1])
@@ -231,8 +242,9 @@ def test_mount_solver_against_the_texts_mount():
         best = ws.nearest_mount_for_travel(h_min, h_max, travel * DEG, np.array(target) * 1e-3)
         assert best["distance"] * 1e3 == pytest.approx(gap, abs=2e-3)
         k, p = best["k"], best["p"]
-        h = np.sqrt(k * k + p * p + 2 * k * p * np.cos([best["theta_retracted"],
-                                                         best["theta_extended"]]))
+        h = np.sqrt(
+            k * k + p * p + 2 * k * p * np.cos([best["theta_retracted"], best["theta_extended"]])
+        )
         assert_allclose(h, [h_min, h_max], atol=1e-12)
 
 

@@ -65,8 +65,11 @@ def test_forces_in_frame_is_the_inverse_rotation():
     f_S = np.array([[1.0, 0.0, 2.0], [0.0, 1.0, 0.0]])
     # Frame G yawed by −45°: S's x axis is (x_G + y_G)/√2 there.
     f_G = forces_in_frame(f_S, yaw_rotation(-np.pi / 4))
-    assert_allclose(f_G, [[1 / np.sqrt(2), 1 / np.sqrt(2), 2.0], [-1 / np.sqrt(2), 1 / np.sqrt(2), 0.0]],
-                    atol=1e-15)
+    assert_allclose(
+        f_G,
+        [[1 / np.sqrt(2), 1 / np.sqrt(2), 2.0], [-1 / np.sqrt(2), 1 / np.sqrt(2), 0.0]],
+        atol=1e-15,
+    )
     # A base turned by π reads both horizontal components with the other sign.
     assert_allclose(forces_in_frame(f_S, yaw_rotation(np.pi)), f_S * [-1, -1, 1], atol=1e-15)
     # One rotation per sample broadcasts.

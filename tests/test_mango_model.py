@@ -19,9 +19,9 @@ from workbench.mango_model import (
     BOX_MASS,
     BOX_REST_DEPTH,
     BOX_SIZE,
-    TABLE_SIZE,
     D3_LIMITS,
     MANGO_SDF_PATH,
+    TABLE_SIZE,
     AddCarriedBox,
     AddMango,
     AddWorkTable,
@@ -42,8 +42,14 @@ def _load_generator():
 def _mdh(alpha, a, theta, d):
     """Rx(α)·Tx(a)·Rz(θ)·Tz(d), written out independently of workbench.kinematics."""
     ca, sa, ct, st = np.cos(alpha), np.sin(alpha), np.cos(theta), np.sin(theta)
-    return np.array([[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d],
-                     [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]])
+    return np.array(
+        [
+            [ct, -st, 0, a],
+            [st * ca, ct * ca, -sa, -sa * d],
+            [st * sa, ct * sa, ca, ca * d],
+            [0, 0, 0, 1],
+        ]
+    )
 
 
 def _table3_product(theta1, theta2, d3, theta4):
@@ -77,8 +83,9 @@ def test_gripper_pose_is_the_texts_forward_kinematics():
         X_BE = plant.CalcRelativeTransform(context, model.base_frame, model.gripper_frame)
         p, yaw = mango.forward_kinematics(*q)
         assert_allclose(X_BE.translation(), p, atol=1e-12, rtol=0)
-        assert_allclose(X_BE.rotation().matrix(), RotationMatrix.MakeZRotation(yaw).matrix(),
-                        atol=1e-12)
+        assert_allclose(
+            X_BE.rotation().matrix(), RotationMatrix.MakeZRotation(yaw).matrix(), atol=1e-12
+        )
         assert_allclose(X_BE.GetAsMatrix4(), _table3_product(*q), atol=1e-12, rtol=0)
 
 
@@ -87,8 +94,12 @@ def test_link_frames_are_the_modified_dh_frames():
     q = np.array([0.9, 1.6, 0.04, -0.7])
     plant.SetPositions(context, model.model_instance, q)
     X = np.eye(4)
-    rows = [(0, 0, mango.D, q[0]), (0, mango.L, mango.D, q[1]), (0, mango.L, q[2], 0),
-            (0, 0, mango.D_MIN, q[3])]
+    rows = [
+        (0, 0, mango.D, q[0]),
+        (0, mango.L, mango.D, q[1]),
+        (0, mango.L, q[2], 0),
+        (0, 0, mango.D_MIN, q[3]),
+    ]
     for i, (alpha, a, d, theta) in enumerate(rows, start=1):
         X = X @ _mdh(alpha, a, theta, d)
         frame = plant.GetFrameByName(f"link{i}", model.model_instance)
@@ -97,8 +108,10 @@ def test_link_frames_are_the_modified_dh_frames():
 
 
 def test_n_robots_each_welded_at_its_base():
-    bases = [RigidTransform(RollPitchYaw(0, 0, yaw), [x, y, 0.0])
-             for yaw, x, y in [(0.0, 0.0, 0.0), (np.pi, -0.72, 0.72), (-1.0, -0.4, -0.05)]]
+    bases = [
+        RigidTransform(RollPitchYaw(0, 0, yaw), [x, y, 0.0])
+        for yaw, x, y in [(0.0, 0.0, 0.0), (np.pi, -0.72, 0.72), (-1.0, -0.4, -0.05)]
+    ]
     plant, models, context = _make(("a", "b", "c"), bases)
     assert plant.num_positions() == 12 and plant.num_velocities() == 12  # no floating bases
     rng = np.random.default_rng(1)
@@ -114,17 +127,23 @@ def test_dofs_actuators_and_joint_ranges():
     assert plant.num_positions(model.model_instance) == 4
     assert [j.name() for j in model.joints] == ["joint1", "joint2", "joint3", "joint4"]
     assert [type(j).__name__ for j in model.joints] == [
-        "RevoluteJoint", "RevoluteJoint", "PrismaticJoint", "RevoluteJoint"]
+        "RevoluteJoint",
+        "RevoluteJoint",
+        "PrismaticJoint",
+        "RevoluteJoint",
+    ]
     # Joint 4 is passive: three actuators, on joints 1–3, in the instance's actuation order.
     assert plant.num_actuators(model.model_instance) == 3
     assert [a.joint().name() for a in model.actuators] == ["joint1", "joint2", "joint3"]
     assert_allclose(plant.MakeActuationMatrix(), np.eye(4)[:, :3], atol=0)  # u → θ1, θ2, d3
     # θ1, θ2 ranges: what the 0–150 mm strokes allow (kinematics.mango), here from the SDF.
     for joint, (lo, hi) in zip(model.joints[:2], mango.JOINT_LIMITS):
-        assert_allclose([joint.position_lower_limit(), joint.position_upper_limit()], [lo, hi],
-                        atol=1e-11)
+        assert_allclose(
+            [joint.position_lower_limit(), joint.position_upper_limit()], [lo, hi], atol=1e-11
+        )
     assert (model.joints[2].position_lower_limit(), model.joints[2].position_upper_limit()) == (
-        D3_LIMITS)
+        D3_LIMITS
+    )
     assert np.isinf(model.joints[3].position_upper_limit())  # the rod turns freely
 
 
@@ -147,9 +166,14 @@ def test_masses_are_the_generators_parts_and_physically_valid():
     assert_allclose(plant.CalcTotalMass(context, [model.model_instance]), total, rtol=1e-12)
     # Link 1's moment about joint 1 from its parts, by hand: tube ml²/12 + m(l/2)² …
     tube = generator._tube_mass(*generator.ARM_TUBE)
-    Izz_joint1 = (tube * (0.49**2 + 0.04**2) / 12 + tube * 0.225**2 + 0.15 * 0.025**2 / 2
-                  + 0.15 * (0.025**2 / 2 + 0.45**2) + 0.1 * 0.11**2
-                  + 0.4 * ((3 * 0.017**2 + 0.25**2) / 12 + 0.235**2))
+    Izz_joint1 = (
+        tube * (0.49**2 + 0.04**2) / 12
+        + tube * 0.225**2
+        + 0.15 * 0.025**2 / 2
+        + 0.15 * (0.025**2 / 2 + 0.45**2)
+        + 0.1 * 0.11**2
+        + 0.4 * ((3 * 0.017**2 + 0.25**2) / 12 + 0.235**2)
+    )
     link1 = plant.GetBodyByName("link1", model.model_instance)
     I_B = link1.default_spatial_inertia().CalcRotationalInertia().CopyToFullMatrix3()
     assert_allclose(I_B[2, 2], Izz_joint1, rtol=2e-3)  # tube-wall approximation only
@@ -191,7 +215,8 @@ def _table_force_on_box(plant, context, table_id):
 
 def test_box_rests_on_the_table_with_its_weight_on_the_hydroelastic_patch():
     plant, box, table_id, simulator, context = _box_on_table(
-        RigidTransform([-0.3, 0.3, BOX_SIZE[2] / 2 + 1e-4]))
+        RigidTransform([-0.3, 0.3, BOX_SIZE[2] / 2 + 1e-4])
+    )
     simulator.AdvanceTo(0.5)
     assert box.default_mass() == BOX_MASS
     force = _table_force_on_box(plant, context, table_id)
@@ -203,7 +228,8 @@ def test_box_rests_on_the_table_with_its_weight_on_the_hydroelastic_patch():
     # The half-space's pressure E·d/t over the face A carries m·g at d = m·g·t/(E·A); its
     # surface lies that far above the work plane, so the box rests on the plane itself.
     assert BOX_REST_DEPTH == pytest.approx(
-        BOX_MASS * 9.81 * TABLE_SIZE[2] / (BOX_HYDROELASTIC_MODULUS * BOX_SIZE[0] * BOX_SIZE[1]))
+        BOX_MASS * 9.81 * TABLE_SIZE[2] / (BOX_HYDROELASTIC_MODULUS * BOX_SIZE[0] * BOX_SIZE[1])
+    )
     z = plant.EvalBodyPoseInWorld(context, box).translation()[2]
     assert abs(z - BOX_SIZE[2] / 2) < 0.01 * BOX_REST_DEPTH
 
@@ -213,10 +239,12 @@ def test_box_starting_on_the_work_plane_is_at_rest_from_the_first_step():
     # BOX_REST_DEPTH: no exactly-touching face (which aborts Drake's mesh–half-space
     # intersection) and no transient.
     plant, box, table_id, simulator, context = _box_on_table(
-        RigidTransform([0.1, -0.2, BOX_SIZE[2] / 2]))
+        RigidTransform([0.1, -0.2, BOX_SIZE[2] / 2])
+    )
     simulator.AdvanceTo(0.05)
-    assert_allclose(_table_force_on_box(plant, context, table_id)[2], BOX_MASS * 9.81,
-                    rtol=0, atol=1e-9)
+    assert_allclose(
+        _table_force_on_box(plant, context, table_id)[2], BOX_MASS * 9.81, rtol=0, atol=1e-9
+    )
     z = plant.EvalBodyPoseInWorld(context, box).translation()[2]
     assert abs(z - BOX_SIZE[2] / 2) < 1e-9 * BOX_REST_DEPTH
 
@@ -226,7 +254,8 @@ def test_sliding_friction_is_mu_m_g():
     # μ·m·g against it, accelerating at g_x − μ·g; the table still carries m·g.
     g_x, g = 0.5 * 9.81, 9.81
     plant, box, table_id, simulator, context = _box_on_table(
-        RigidTransform([0.0, 0.0, BOX_SIZE[2] / 2]), gravity=(g_x, 0.0, -g))
+        RigidTransform([0.0, 0.0, BOX_SIZE[2] / 2]), gravity=(g_x, 0.0, -g)
+    )
     speeds = []
     for t in (0.1, 0.2):
         simulator.AdvanceTo(t)

@@ -6,29 +6,39 @@ import json
 import numpy as np
 import pytest
 
-from studies import mango_carry, mango_sweep
 from workbench.claims import ClaimResult
+from workbench.studies import mango_carry, mango_sweep
 
 
 def test_mango_carry_quick(tmp_path):
     out = tmp_path / mango_carry.NAME
     summary = mango_carry.run(out, quick=True)
-    for name in ("summary.json", "timeseries.csv", "timeseries_ideal_lifted.csv",
-                 "body_and_strokes.png", "grasp_forces_mango1.png", "grasp_forces_mango2.png",
-                 "ox_forces_cases.png"):
+    for name in (
+        "summary.json",
+        "timeseries.csv",
+        "timeseries_ideal_lifted.csv",
+        "body_and_strokes.png",
+        "grasp_forces_mango1.png",
+        "grasp_forces_mango2.png",
+        "ox_forces_cases.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk["study"] == "mango-carry" and set(on_disk["cases"]) == {
-        c for c, _ in mango_carry.CASES}
+        c for c, _ in mango_carry.CASES
+    }
     # The closed forms of the quick 2.5 s move: a(0) = 6·0.37/2.5² m/s².
     assert on_disk["closed_forms"]["inertial_force_start_N"][0] == pytest.approx(
-        0.6 * 6 * 0.37 / 2.5**2)
+        0.6 * 6 * 0.37 / 2.5**2
+    )
     lifted = summary["cases"]["ideal_lifted"]["metrics"]
     table = summary["cases"]["ideal_table"]["metrics"]
+
     # Off the table the grasps carry only m·a and the servos' internal force: far below the
     # friction the table adds.
-    peak = lambda m: max(abs(m["grasp_forces_N"][f"mango{i}_S_x"]["peak"]["value"])
-                         for i in (1, 2))
+    def peak(m):
+        return max(abs(m["grasp_forces_N"][f"mango{i}_S_x"]["peak"]["value"]) for i in (1, 2))
+
     assert peak(lifted) < 0.6 < peak(table)
     # Along the grasp line x_G the two start peaks are equal and opposite (a squeeze).
     g = [lifted["grasp_forces_N"][f"mango{i}_G_x"]["start_peak"]["value"] for i in (1, 2)]

@@ -7,10 +7,10 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import minimize
 
-from studies import mango_workspace as study
 from workbench import mango_workspace as ws
 from workbench.errors import WorkbenchInputError
 from workbench.kinematics import mango
+from workbench.studies import mango_workspace as study
 
 DEG = np.pi / 180.0
 Q2 = ws.square_placements()["outside Q2"]
@@ -54,13 +54,16 @@ def test_angular_span_wraps():
 
 def _theta1_extreme(square, elbow, sign):
     """Independent: extreme of θ1 = atan2(y, x) − elbow·acos(r/2l) over the box, by L-BFGS-B."""
+
     def f(v):
         theta1 = np.arctan2(v[1], v[0]) - elbow * np.arccos(np.hypot(*v) / (2 * mango.L))
         return sign * theta1
 
     starts = [(x, y) for x in np.linspace(*square.x, 5) for y in np.linspace(*square.y, 5)]
-    best = min((minimize(f, s, bounds=[square.x, square.y], method="L-BFGS-B") for s in starts),
-               key=lambda r: r.fun)
+    best = min(
+        (minimize(f, s, bounds=[square.x, square.y], method="L-BFGS-B") for s in starts),
+        key=lambda r: r.fun,
+    )
     return sign * best.fun
 
 
@@ -94,13 +97,15 @@ def test_coverage_of_q2_against_closed_forms():
     assert c["joint_margin_lower_deg"][1] == pytest.approx(-9.497, abs=1e-3)
     # joint 1's least margin from the independent minimum of θ1 over the box
     theta1_min = _theta1_extreme(Q2, +1, +1)
-    assert c["joint_margin_lower_deg"][0] == pytest.approx(np.degrees(theta1_min - limits[0, 0]),
-                                                           abs=0.01)
+    assert c["joint_margin_lower_deg"][0] == pytest.approx(
+        np.degrees(theta1_min - limits[0, 0]), abs=0.01
+    )
     # stroke margins are the strokes (21)–(22) at those angles
     q_needed = mango.cylinder_strokes(np.array([theta1_min, theta2_far]))
     assert_allclose(c["stroke_margin_extended_mm"], 1e3 * (mango.STROKE - q_needed), atol=0.02)
     assert not c["all_covered"] and c["covered_points"] == n * n - len(
-        np.flatnonzero(~c["covered"]))
+        np.flatnonzero(~c["covered"])
+    )
     # every listed failing point really fails the raising IK
     for px, py in c["failing_points_listed"]:
         with pytest.raises(WorkbenchInputError):
@@ -123,8 +128,9 @@ def test_rotation_window_turns_joint_1_into_range():
     x, y = ws.square_grid(Q2, 201)
     lo, hi = ws.rotation_window(x, y, +1)
     assert np.degrees([lo, hi]) == pytest.approx([5.25, 11.02], abs=0.01)
-    assert hi - lo == pytest.approx(np.diff(mango.JOINT_LIMITS[0])[0]
-                                    - ws.travel_check(x, y, +1)["span_deg"][0] * DEG)
+    assert hi - lo == pytest.approx(
+        np.diff(mango.JOINT_LIMITS[0])[0] - ws.travel_check(x, y, +1)["span_deg"][0] * DEG
+    )
     for psi, expect in ((lo, 0.0), (hi, 0.0), ((lo + hi) / 2, (hi - lo) / 2)):
         c, s = np.cos(psi), np.sin(psi)
         result = ws.coverage(c * x - s * y, s * x + c * y, +1)
@@ -137,8 +143,9 @@ def test_rotation_window_turns_joint_1_into_range():
 def test_study_quick_run_writes_files_matching_the_metrics(tmp_path):
     out = tmp_path / study.NAME
     summary = study.run(out, quick=True)
-    assert {"grid.csv", "summary.json", "workspace_square.png",
-            "workspace_base_frame.png"} <= {p.name for p in out.iterdir()}
+    assert {"grid.csv", "summary.json", "workspace_square.png", "workspace_base_frame.png"} <= {
+        p.name for p in out.iterdir()
+    }
     saved = json.loads((out / "summary.json").read_text())
     assert saved["study"] == "mango-workspace" and saved["quick"] is True
     n = study.QUICK_GRID_POINTS
@@ -151,16 +158,21 @@ def test_study_quick_run_writes_files_matching_the_metrics(tmp_path):
     grid = np.genfromtxt(out / "grid.csv", delimiter=",", names=True)
     assert len(grid) == n * n
     assert grid["covered_elbowp"].sum() == direct["covered_points"]
-    assert_allclose(grid["theta2_deg_elbowp"],
-                    np.degrees(mango.planar_inverse_kinematics(x, y, +1)[1]).ravel(), atol=1e-6)
+    assert_allclose(
+        grid["theta2_deg_elbowp"],
+        np.degrees(mango.planar_inverse_kinematics(x, y, +1)[1]).ravel(),
+        atol=1e-6,
+    )
     assert saved["headline"]["area_beyond_stroke_reach_mm2"] == pytest.approx(
-        1e6 * ws.area_beyond_radius(Q2, ws.reach_radii(mango.JOINT_LIMITS)[1]))
+        1e6 * ws.area_beyond_radius(Q2, ws.reach_radii(mango.JOINT_LIMITS)[1])
+    )
     assert saved["mount_design"]["joint1_from_stroke_limits"]["k_mm"] == pytest.approx(313.71)
     assert saved["appendix1_path"]["all_covered"] is True
     table = saved["placements"]
     assert len(table) == 32
     assert table["outside Q2 elbow+1"]["covered_fraction"] == pytest.approx(
-        direct["covered_fraction"])
+        direct["covered_fraction"]
+    )
     claim = study.claims(summary)[0]
     assert claim.claim == "C6" and claim.holds is False
     assert "Partly" in claim.ours and "89.89°" in claim.ours and "0.8208 m" in claim.ours

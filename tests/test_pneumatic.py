@@ -23,9 +23,9 @@ from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     Demultiplexer,
-    TrajectorySource,
     LogVectorOutput,
     Multiplexer,
+    TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
 from scipy.integrate import solve_ivp
@@ -58,8 +58,10 @@ def _fixed(system, context, **inputs):
 
 
 def _volumes(s):
-    return (CYL.dead_volume_cap + CYL.cap_area * s,
-            CYL.dead_volume_rod + CYL.annulus_area * (CYL.stroke - s))
+    return (
+        CYL.dead_volume_cap + CYL.cap_area * s,
+        CYL.dead_volume_rod + CYL.annulus_area * (CYL.stroke - s),
+    )
 
 
 # ---------------------------------------------------------------- parameters
@@ -81,8 +83,9 @@ def test_catalogue_geometry_and_valve_area():
 
 def test_params_load_as_typed_yaml():
     data = "cylinder:\n  bore: 0.04\n  rod_diameter: 0.016\nair:\n  supply_pressure_gauge: 5.0e5\n"
-    params = yaml_load_typed(schema=PneumaticDriveParams, data=data,
-                             defaults=PneumaticDriveParams())
+    params = yaml_load_typed(
+        schema=PneumaticDriveParams, data=data, defaults=PneumaticDriveParams()
+    )
     assert (params.cylinder.bore, params.cylinder.rod_diameter) == (0.04, 0.016)
     assert params.cylinder.stroke == 0.150 and params.air.supply_pressure_gauge == 5e5
     params.validate()
@@ -93,8 +96,12 @@ def test_params_load_as_typed_yaml():
     [
         ("cylinder", {"bore": 0.0}, r"pneumatic\.cylinder\.bore = 0\.0: must be finite and > 0"),
         ("cylinder", {"bore": -0.03}, r"pneumatic\.cylinder\.bore = -0\.03"),
-        ("cylinder", {"rod_diameter": 0.032}, r"pneumatic\.cylinder\.rod_diameter = 0\.032: .*< "
-                                              r"the bore"),
+        (
+            "cylinder",
+            {"rod_diameter": 0.032},
+            r"pneumatic\.cylinder\.rod_diameter = 0\.032: .*< "
+            r"the bore",
+        ),
         ("cylinder", {"rod_diameter": 0.05}, r"pneumatic\.cylinder\.rod_diameter = 0\.05"),
         ("cylinder", {"stroke": float("nan")}, r"pneumatic\.cylinder\.stroke = nan"),
         ("cylinder", {"dead_volume_cap": 0.0}, r"pneumatic\.cylinder\.dead_volume_cap = 0\.0"),
@@ -102,8 +109,12 @@ def test_params_load_as_typed_yaml():
         ("cylinder", {"friction_velocity_scale": 0.0}, r"friction_velocity_scale = 0\.0"),
         ("air", {"supply_pressure_gauge": 0.0}, r"pneumatic\.air\.supply_pressure_gauge = 0\.0"),
         ("air", {"supply_pressure_gauge": -2e5}, r"pneumatic\.air\.supply_pressure_gauge"),
-        ("air", {"polytropic_exponent": 1.5}, r"pneumatic\.air\.polytropic_exponent = 1\.5: "
-                                              r".*between 1 .* and k = 1\.4"),
+        (
+            "air",
+            {"polytropic_exponent": 1.5},
+            r"pneumatic\.air\.polytropic_exponent = 1\.5: "
+            r".*between 1 .* and k = 1\.4",
+        ),
         ("air", {"temperature": 0.0}, r"pneumatic\.air\.temperature = 0\.0"),
         ("air", {"atmospheric_pressure": "1 bar"}, r"atmospheric_pressure = '1 bar': must be a"),
         ("valve", {"nominal_flow_rate": 0.0}, r"pneumatic\.valve\.nominal_flow_rate = 0\.0"),
@@ -146,8 +157,8 @@ def test_bad_system_arguments():
 def _textbook_subsonic(p_up, p_down, area):
     k, r_gas, t = AIR.heat_capacity_ratio, AIR.gas_constant, AIR.temperature
     r = p_down / p_up
-    return area * p_up * np.sqrt(
-        2 * k / (r_gas * t * (k - 1)) * (r ** (2 / k) - r ** ((k + 1) / k))
+    return (
+        area * p_up * np.sqrt(2 * k / (r_gas * t * (k - 1)) * (r ** (2 / k) - r ** ((k + 1) / k)))
     )
 
 
@@ -166,11 +177,16 @@ def test_choked_flow_is_independent_of_downstream_pressure():
 def test_unchoked_flow_matches_the_textbook_formula_and_is_continuous():
     area, p_up = 1e-5, 7e5
     ratios = np.linspace(0.53, 0.999, 40)
-    assert_allclose(orifice_mass_flow(p_up, ratios * p_up, area, AIR),
-                    _textbook_subsonic(p_up, ratios * p_up, area), rtol=1e-12)
+    assert_allclose(
+        orifice_mass_flow(p_up, ratios * p_up, area, AIR),
+        _textbook_subsonic(p_up, ratios * p_up, area),
+        rtol=1e-12,
+    )
     r_crit = AIR.critical_pressure_ratio
-    below, above = orifice_mass_flow(p_up, (r_crit - 1e-10) * p_up, area, AIR), \
-        orifice_mass_flow(p_up, (r_crit + 1e-10) * p_up, area, AIR)
+    below, above = (
+        orifice_mass_flow(p_up, (r_crit - 1e-10) * p_up, area, AIR),
+        orifice_mass_flow(p_up, (r_crit + 1e-10) * p_up, area, AIR),
+    )
     assert above == pytest.approx(below, rel=1e-9)
     # Laminar end: continuous at r_lam, linear to zero at r = 1; reverse flow is negative.
     r_lam = PARAMS.valve.laminar_pressure_ratio
@@ -190,13 +206,13 @@ def test_system_flow_matches_the_orifice_function(command):
     s = np.full(n, 0.07)
     side = "cap" if command > 0 else "rod"
     other = np.full(n, 2e5)
-    cylinder.SetChamberPressures(context, p_chamber if side == "cap" else other,
-                                 other if side == "cap" else p_chamber, s)
+    cylinder.SetChamberPressures(
+        context, p_chamber if side == "cap" else other, other if side == "cap" else p_chamber, s
+    )
     _fixed(cylinder, context, stroke=s, stroke_velocity=np.zeros(n), valve_command=[command] * n)
     flow = cylinder.GetOutputPort("supply_mass_flow").Eval(context)
     area = valve_effective_area(PARAMS.valve, AIR) * abs(command)
-    assert_allclose(flow, orifice_mass_flow(AIR.supply_pressure, p_chamber, area, AIR),
-                    rtol=1e-12)
+    assert_allclose(flow, orifice_mass_flow(AIR.supply_pressure, p_chamber, area, AIR), rtol=1e-12)
 
 
 # ---------------------------------------------------------------- the cylinder at rest
@@ -207,16 +223,23 @@ def test_ports_state_and_feedthrough():
     inputs = [cylinder.get_input_port(i) for i in range(cylinder.num_input_ports())]
     outputs = [cylinder.get_output_port(i) for i in range(cylinder.num_output_ports())]
     assert [(p.get_name(), p.size()) for p in inputs] == [
-        ("stroke", 4), ("stroke_velocity", 4), ("valve_command", 4)]
+        ("stroke", 4),
+        ("stroke_velocity", 4),
+        ("valve_command", 4),
+    ]
     assert [(p.get_name(), p.size()) for p in outputs] == [
-        ("force", 4), ("chamber_pressures", 8), ("supply_mass_flow", 4),
-        ("cumulative_air_mass", 8)]
+        ("force", 4),
+        ("chamber_pressures", 8),
+        ("supply_mass_flow", 4),
+        ("cumulative_air_mass", 8),
+    ]
     context = cylinder.CreateDefaultContext()
     assert context.num_continuous_states() == 0
     assert context.num_discrete_state_groups() == 1
     assert context.get_discrete_state_vector().size() == 20
-    feedthrough = {(i, o) for i in range(3) for o in range(4)
-                   if cylinder.HasDirectFeedthrough(i, o)}
+    feedthrough = {
+        (i, o) for i in range(3) for o in range(4) if cylinder.HasDirectFeedthrough(i, o)
+    }
     assert feedthrough == {(0, 0), (1, 0), (0, 1), (0, 2), (2, 2)}
 
 
@@ -234,15 +257,18 @@ def test_force_is_the_pressure_balance_at_zero_velocity(seed):
     _fixed(cylinder, context, stroke=s, stroke_velocity=np.zeros(n), valve_command=np.zeros(n))
     expected = p1 * CYL.cap_area - p2 * CYL.annulus_area - AIR.atmospheric_pressure * CYL.rod_area
     assert_allclose(cylinder.GetOutputPort("force").Eval(context), expected, rtol=1e-12)
-    assert_allclose(cylinder.GetOutputPort("chamber_pressures").Eval(context),
-                    np.concatenate([p1, p2]), rtol=1e-14)
+    assert_allclose(
+        cylinder.GetOutputPort("chamber_pressures").Eval(context),
+        np.concatenate([p1, p2]),
+        rtol=1e-14,
+    )
     # Moving: the seal friction F_c·tanh(v/v_s) + b·v opposes the velocity.
     v = rng.uniform(-0.5, 0.5, n)
     cylinder.GetInputPort("stroke_velocity").FixValue(context, v)
-    friction = CYL.coulomb_friction * np.tanh(v / CYL.friction_velocity_scale) \
-        + CYL.viscous_friction * v
-    assert_allclose(cylinder.GetOutputPort("force").Eval(context), expected - friction,
-                    rtol=1e-12)
+    friction = (
+        CYL.coulomb_friction * np.tanh(v / CYL.friction_velocity_scale) + CYL.viscous_friction * v
+    )
+    assert_allclose(cylinder.GetOutputPort("force").Eval(context), expected - friction, rtol=1e-12)
 
 
 def test_balanced_pressures_give_zero_force():
@@ -263,8 +289,9 @@ def test_end_stops_push_back_and_never_pull():
     v = np.array([0.0, 1.0, 0.0, -1.0])  # the last: leaving the stops fast
     _fixed(cylinder, context, stroke=s, stroke_velocity=v, valve_command=np.zeros(4))
     force = cylinder.GetOutputPort("force").Eval(context)
-    friction = CYL.coulomb_friction * np.tanh(v / CYL.friction_velocity_scale) \
-        + CYL.viscous_friction * v
+    friction = (
+        CYL.coulomb_friction * np.tanh(v / CYL.friction_velocity_scale) + CYL.viscous_friction * v
+    )
     stop = force + friction  # the pressure part is 0 (balanced, volumes clipped at the stop)
     k = CYL.end_stop_stiffness
     assert stop[0] == pytest.approx(k * 0.001) and stop[2] == pytest.approx(-k * 0.002)
@@ -280,12 +307,15 @@ class _Motion(LeafSystem):
 
     def __init__(self, stroke, rate, command, n=1):
         super().__init__()
-        self.DeclareVectorOutputPort("stroke", n, lambda c, o: o.SetFromVector(
-            np.full(n, stroke(c.get_time()))))
-        self.DeclareVectorOutputPort("stroke_velocity", n, lambda c, o: o.SetFromVector(
-            np.full(n, rate(c.get_time()))))
-        self.DeclareVectorOutputPort("valve_command", n, lambda c, o: o.SetFromVector(
-            np.full(n, command(c.get_time()))))
+        self.DeclareVectorOutputPort(
+            "stroke", n, lambda c, o: o.SetFromVector(np.full(n, stroke(c.get_time())))
+        )
+        self.DeclareVectorOutputPort(
+            "stroke_velocity", n, lambda c, o: o.SetFromVector(np.full(n, rate(c.get_time())))
+        )
+        self.DeclareVectorOutputPort(
+            "valve_command", n, lambda c, o: o.SetFromVector(np.full(n, command(c.get_time())))
+        )
 
 
 def _open_loop(params, stroke, rate, command, t_end, p0, *, time_step=H):
@@ -310,8 +340,13 @@ def test_closed_valve_stiffness_is_the_air_spring():
     s0, amplitude = 0.06, 1e-4
     p1, p2 = balanced_pressures(PARAMS)
     t, (s, force, pressures, _, _) = _open_loop(
-        PARAMS, lambda t: s0 + amplitude * math.sin(2 * math.pi * 5 * t),
-        lambda t: 0.0, lambda t: 0.0, 0.4, (p1, p2))
+        PARAMS,
+        lambda t: s0 + amplitude * math.sin(2 * math.pi * 5 * t),
+        lambda t: 0.0,
+        lambda t: 0.0,
+        0.4,
+        (p1, p2),
+    )
     slope = np.polyfit(s[0] - s0, force[0], 1)[0]
     v1, v2 = _volumes(s0)
     n = AIR.polytropic_exponent
@@ -331,18 +366,26 @@ def _reference(params, stroke, rate, command, t, p0):
 
     def rhs(time, y):
         s, s_dot, u = stroke(time), rate(time), command(time)
-        v1, v2 = cyl.dead_volume_cap + cyl.cap_area * s, \
-            cyl.dead_volume_rod + cyl.annulus_area * (cyl.stroke - s)
-        src1, src2 = (air.supply_pressure, air.atmospheric_pressure) if u > 0 else \
-            (air.atmospheric_pressure, air.supply_pressure)
+        v1, v2 = (
+            cyl.dead_volume_cap + cyl.cap_area * s,
+            cyl.dead_volume_rod + cyl.annulus_area * (cyl.stroke - s),
+        )
+        src1, src2 = (
+            (air.supply_pressure, air.atmospheric_pressure)
+            if u > 0
+            else (air.atmospheric_pressure, air.supply_pressure)
+        )
         m1 = orifice_mass_flow(src1, y[0], area * abs(u), air)
         m2 = orifice_mass_flow(src2, y[1], area * abs(u), air)
-        return [n * rt / v1 * m1 - n * y[0] * cyl.cap_area * s_dot / v1,
-                n * rt / v2 * m2 + n * y[1] * cyl.annulus_area * s_dot / v2,
-                m1 if u > 0 else m2]
+        return [
+            n * rt / v1 * m1 - n * y[0] * cyl.cap_area * s_dot / v1,
+            n * rt / v2 * m2 + n * y[1] * cyl.annulus_area * s_dot / v2,
+            m1 if u > 0 else m2,
+        ]
 
-    solution = solve_ivp(rhs, (t[0], t[-1]), [*p0, 0.0], method="Radau", rtol=1e-8,
-                         atol=[1.0, 1.0, 1e-12], t_eval=t)
+    solution = solve_ivp(
+        rhs, (t[0], t[-1]), [*p0, 0.0], method="Radau", rtol=1e-8, atol=[1.0, 1.0, 1e-12], t_eval=t
+    )
     return solution.y
 
 
@@ -361,8 +404,9 @@ def test_pressures_follow_the_pressure_form_ode():
     p0 = (3e5, 3e5)
     errors = {}
     for time_step in (1e-3, 1e-4):
-        t, (_, _, pressures, _, _) = _open_loop(PARAMS, stroke, rate, command, 0.6, p0,
-                                                time_step=time_step)
+        t, (_, _, pressures, _, _) = _open_loop(
+            PARAMS, stroke, rate, command, 0.6, p0, time_step=time_step
+        )
         reference = _reference(PARAMS, stroke, rate, command, t, p0)[:2]
         assert np.ptp(reference) > 5e5  # a run that exercises the range 1–8 bar
         errors[time_step] = np.abs(pressures - reference).max()
@@ -387,7 +431,8 @@ def test_air_mass_is_conserved_isothermally():
         return 0.8 * math.sin(2 * math.pi * 2 * t)
 
     t, (s, _, pressures, supply_flow, air_mass) = _open_loop(
-        params, stroke, rate, command, 1.0, (2e5, 5e5))
+        params, stroke, rate, command, 1.0, (2e5, 5e5)
+    )
     v1, v2 = _volumes(s[0])
     rt = AIR.gas_constant * AIR.temperature
     chamber_mass = (pressures[0] * v1 + pressures[1] * v2) / rt
@@ -413,8 +458,7 @@ def test_linkage_matches_eq_21_22_and_virtual_work(theta):
     theta = np.array(theta * 2)  # two robots, same pose
     theta_dot = np.array([0.3, -0.7, 1.1, 0.2])
     force = np.array([250.0, -120.0, 480.0, 40.0])
-    _fixed(linkage, context, joint_state=np.concatenate([theta, theta_dot]),
-           cylinder_force=force)
+    _fixed(linkage, context, joint_state=np.concatenate([theta, theta_dot]), cylinder_force=force)
     q = linkage.GetOutputPort("stroke").Eval(context)
     assert_allclose(q, cylinder_strokes(theta.reshape(2, 2)).ravel(), rtol=1e-14)
     # dq/dθ by central differences of the system's own stroke output.
@@ -424,21 +468,31 @@ def test_linkage_matches_eq_21_22_and_virtual_work(theta):
         linkage.GetInputPort("joint_state").FixValue(context, np.concatenate([angles, theta_dot]))
         return linkage.GetOutputPort("stroke").Eval(context).copy()
 
-    dq = np.array([(stroke_at(theta + delta * e) - stroke_at(theta - delta * e))[j]
-                   for j, e in enumerate(np.eye(4))]) / (2 * delta)
+    dq = np.array(
+        [
+            (stroke_at(theta + delta * e) - stroke_at(theta - delta * e))[j]
+            for j, e in enumerate(np.eye(4))
+        ]
+    ) / (2 * delta)
     linkage.GetInputPort("joint_state").FixValue(context, np.concatenate([theta, theta_dot]))
     assert_allclose(linkage.GetOutputPort("joint_torque").Eval(context), force * dq, rtol=1e-7)
-    assert_allclose(linkage.GetOutputPort("stroke_velocity").Eval(context), dq * theta_dot,
-                    rtol=1e-7)
+    assert_allclose(
+        linkage.GetOutputPort("stroke_velocity").Eval(context), dq * theta_dot, rtol=1e-7
+    )
     assert_allclose(dq, moment_arms(theta.reshape(2, 2)).ravel(), rtol=1e-7)
 
 
 def test_linkage_ports():
     linkage = CylinderLinkage()
     assert [linkage.get_input_port(i).get_name() for i in range(2)] == [
-        "joint_state", "cylinder_force"]
+        "joint_state",
+        "cylinder_force",
+    ]
     assert [linkage.get_output_port(i).get_name() for i in range(3)] == [
-        "stroke", "stroke_velocity", "joint_torque"]
+        "stroke",
+        "stroke_velocity",
+        "joint_torque",
+    ]
     assert linkage.get_input_port(0).size() == 4 and linkage.get_output_port(2).size() == 2
     assert not linkage.HasDirectFeedthrough(1, 0) and linkage.HasDirectFeedthrough(1, 2)
 
@@ -448,26 +502,43 @@ def test_linkage_ports():
 
 def test_controller_law_and_saturation():
     n = 3
-    controller = StrokeController(StrokeControllerGains(k_p=30, k_d=2, k_ff=0.2, k_f=2.5e-3,
-                                                        k_i=100.0, integral_limit=0.3),
-                                  PARAMS, n)
+    controller = StrokeController(
+        StrokeControllerGains(k_p=30, k_d=2, k_ff=0.2, k_f=2.5e-3, k_i=100.0, integral_limit=0.3),
+        PARAMS,
+        n,
+    )
     assert [controller.get_input_port(i).get_name() for i in range(3)] == [
-        "desired_state", "estimated_state", "chamber_pressures"]
+        "desired_state",
+        "estimated_state",
+        "chamber_pressures",
+    ]
     context = controller.CreateDefaultContext()
     q_star, q_star_dot = np.array([0.05, 0.10, 0.149]), np.array([0.0, 0.1, -0.2])
     q, q_dot = np.array([0.051, 0.09, 0.0]), np.array([0.02, 0.0, 0.0])
     p1, p2 = np.array([4e5, 3e5, 2e5]), np.array([3e5, 4e5, 2e5])
-    _fixed(controller, context, desired_state=np.concatenate([q_star, q_star_dot]),
-           estimated_state=np.concatenate([q, q_dot]), chamber_pressures=np.concatenate([p1, p2]))
+    _fixed(
+        controller,
+        context,
+        desired_state=np.concatenate([q_star, q_star_dot]),
+        estimated_state=np.concatenate([q, q_dot]),
+        chamber_pressures=np.concatenate([p1, p2]),
+    )
     force = p1 * CYL.cap_area - p2 * CYL.annulus_area - AIR.atmospheric_pressure * CYL.rod_area
     # The seal friction the reference velocity needs (F_c·tanh(q̇*/v_s) + b·q̇*, φ = 1).
-    force_ff = (CYL.coulomb_friction * np.tanh(q_star_dot / CYL.friction_velocity_scale)
-                + CYL.viscous_friction * q_star_dot)
-    law = (30 * (q_star - q) + 2 * (q_star_dot - q_dot) + 0.2 * q_star_dot
-           - 2.5e-3 * (force - force_ff))
+    force_ff = (
+        CYL.coulomb_friction * np.tanh(q_star_dot / CYL.friction_velocity_scale)
+        + CYL.viscous_friction * q_star_dot
+    )
+    law = (
+        30 * (q_star - q)
+        + 2 * (q_star_dot - q_dot)
+        + 0.2 * q_star_dot
+        - 2.5e-3 * (force - force_ff)
+    )
     assert np.abs(law[:2]).max() < 1 and law[2] > 1  # two inside, one saturated
-    assert_allclose(controller.GetOutputPort("valve_command").Eval(context),
-                    np.clip(law, -1, 1), rtol=1e-12)
+    assert_allclose(
+        controller.GetOutputPort("valve_command").Eval(context), np.clip(law, -1, 1), rtol=1e-12
+    )
     # The integral z of the error: forward Euler, z ← z + h·e, only within |e| < 2 mm
     # (cylinder 1's 10 mm is outside), not where the command is saturated the way the error
     # pushes (cylinder 2: e > 0, u > 1), and bounded by integral_limit / k_i.
@@ -475,8 +546,11 @@ def test_controller_law_and_saturation():
     assert_allclose(state, [1e-3 * (q_star[0] - q[0]), 0.0, 0.0], rtol=1e-12)
     context.SetDiscreteState(0, [0.01, -0.01, 0.0])
     u_i = 100.0 * np.array([0.01, -0.01, 0.0])
-    assert_allclose(controller.GetOutputPort("valve_command").Eval(context),
-                    np.clip(law + u_i, -1, 1), rtol=1e-12)
+    assert_allclose(
+        controller.GetOutputPort("valve_command").Eval(context),
+        np.clip(law + u_i, -1, 1),
+        rtol=1e-12,
+    )
     bound = 0.3 / 100.0
     context.SetDiscreteState(0, [bound, bound, 1e-3])
     state = controller.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
@@ -488,13 +562,19 @@ def test_controller_law_and_saturation():
 def test_stroke_reference_outside_the_stroke_is_rejected(bad):
     controller = StrokeController(num_cylinders=2)
     context = controller.CreateDefaultContext()
-    _fixed(controller, context, desired_state=[0.05, bad, 0, 0], estimated_state=np.zeros(4),
-           chamber_pressures=np.full(4, 2e5))
+    _fixed(
+        controller,
+        context,
+        desired_state=[0.05, bad, 0, 0],
+        estimated_state=np.zeros(4),
+        chamber_pressures=np.full(4, 2e5),
+    )
     with pytest.raises(WorkbenchInputError, match=r"desired stroke q\*\[1\] = .*\[0, 0\.15\] m"):
         controller.GetOutputPort("valve_command").Eval(context)
     with pytest.raises(WorkbenchInputError, match=r"q\*\[3, 1\]"):
-        check_stroke_reference(np.array([[0.05, 0.05]] * 3 + [[0.05, bad]]),
-                               controller.stroke_range)
+        check_stroke_reference(
+            np.array([[0.05, 0.05]] * 3 + [[0.05, bad]]), controller.stroke_range
+        )
 
 
 def _rod_on_mass(mass, gains, reference, q0, t_end, load=0.0):
@@ -504,10 +584,12 @@ def _rod_on_mass(mass, gains, reference, q0, t_end, load=0.0):
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(H))
     plant.SetUseSampledOutputPorts(False)  # as the systems need (PneumaticCylinder)
-    body = plant.AddRigidBody("load", SpatialInertia(mass, np.zeros(3),
-                                                     UnitInertia.SolidSphere(0.05)))
-    joint = plant.AddJoint(PrismaticJoint("slide", plant.world_frame(), body.body_frame(),
-                                          [1, 0, 0]))
+    body = plant.AddRigidBody(
+        "load", SpatialInertia(mass, np.zeros(3), UnitInertia.SolidSphere(0.05))
+    )
+    joint = plant.AddJoint(
+        PrismaticJoint("slide", plant.world_frame(), body.body_frame(), [1, 0, 0])
+    )
     plant.AddJointActuator("cylinder", joint)
     plant.Finalize()
     cylinder = builder.AddSystem(PneumaticCylinder(PARAMS, time_step=H))
@@ -524,10 +606,12 @@ def _rod_on_mass(mass, gains, reference, q0, t_end, load=0.0):
     builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
     builder.Connect(source.get_output_port(), controller.GetInputPort("desired_state"))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("estimated_state"))
-    builder.Connect(cylinder.GetOutputPort("chamber_pressures"),
-                    controller.GetInputPort("chamber_pressures"))
-    builder.Connect(controller.GetOutputPort("valve_command"),
-                    cylinder.GetInputPort("valve_command"))
+    builder.Connect(
+        cylinder.GetOutputPort("chamber_pressures"), controller.GetInputPort("chamber_pressures")
+    )
+    builder.Connect(
+        controller.GetOutputPort("valve_command"), cylinder.GetInputPort("valve_command")
+    )
     log = LogVectorOutput(split.get_output_port(0), builder, publish_period=H)
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
@@ -569,8 +653,10 @@ def test_friction_feedforward_and_integral_remove_the_following_error(mass):
     # constant load: PD + force feedback balances it by k_p·e = k_f·F, e = 1.83 mm behind
     # (closed form); the friction feedforward asks for it without an error, and the
     # integral takes what is left.
-    friction = CYL.coulomb_friction * np.tanh(0.05 / CYL.friction_velocity_scale) \
+    friction = (
+        CYL.coulomb_friction * np.tanh(0.05 / CYL.friction_velocity_scale)
         + CYL.viscous_friction * 0.05
+    )
     old = StrokeControllerGains(k_i=0.0, friction_feedforward=0.0)
     t, q, q_star = _ramp_on_mass(mass, old)
     late = t >= 1.0
@@ -599,10 +685,14 @@ def test_four_drives_in_one_diagram_reach_their_targets():
     plant.SetUseSampledOutputPorts(False)  # as the systems need (PneumaticCylinder)
     joints = []
     for i in range(4):
-        body = plant.AddRigidBody(f"link{i}", SpatialInertia(1.0, np.zeros(3),
-                                                             UnitInertia(0.2, 0.2, 0.2)))
-        joints.append(plant.AddJoint(RevoluteJoint(f"j{i}", plant.world_frame(),
-                                                   body.body_frame(), [0, 0, 1])))
+        body = plant.AddRigidBody(
+            f"link{i}", SpatialInertia(1.0, np.zeros(3), UnitInertia(0.2, 0.2, 0.2))
+        )
+        joints.append(
+            plant.AddJoint(
+                RevoluteJoint(f"j{i}", plant.world_frame(), body.body_frame(), [0, 0, 1])
+            )
+        )
         plant.AddJointActuator(f"a{i}", joints[-1])
     plant.Finalize()
     linkage = builder.AddSystem(CylinderLinkage(mango_mounts(num_robots=2)))
@@ -613,18 +703,21 @@ def test_four_drives_in_one_diagram_reach_their_targets():
     reference = builder.AddSystem(ConstantVectorSource(targets + [0.0] * 4))
     builder.Connect(plant.get_state_output_port(), linkage.GetInputPort("joint_state"))
     builder.Connect(linkage.GetOutputPort("stroke"), cylinder.GetInputPort("stroke"))
-    builder.Connect(linkage.GetOutputPort("stroke_velocity"),
-                    cylinder.GetInputPort("stroke_velocity"))
+    builder.Connect(
+        linkage.GetOutputPort("stroke_velocity"), cylinder.GetInputPort("stroke_velocity")
+    )
     builder.Connect(cylinder.GetOutputPort("force"), linkage.GetInputPort("cylinder_force"))
     builder.Connect(linkage.GetOutputPort("joint_torque"), plant.get_actuation_input_port())
     builder.Connect(linkage.GetOutputPort("stroke"), estimated.get_input_port(0))
     builder.Connect(linkage.GetOutputPort("stroke_velocity"), estimated.get_input_port(1))
     builder.Connect(estimated.get_output_port(), controller.GetInputPort("estimated_state"))
     builder.Connect(reference.get_output_port(), controller.GetInputPort("desired_state"))
-    builder.Connect(cylinder.GetOutputPort("chamber_pressures"),
-                    controller.GetInputPort("chamber_pressures"))
-    builder.Connect(controller.GetOutputPort("valve_command"),
-                    cylinder.GetInputPort("valve_command"))
+    builder.Connect(
+        cylinder.GetOutputPort("chamber_pressures"), controller.GetInputPort("chamber_pressures")
+    )
+    builder.Connect(
+        controller.GetOutputPort("valve_command"), cylinder.GetInputPort("valve_command")
+    )
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
     start = np.array([0.06, 0.06, 0.06, 0.06])
@@ -634,5 +727,6 @@ def test_four_drives_in_one_diagram_reach_their_targets():
     simulator.AdvanceTo(0.01)  # warm-up
     simulator.AdvanceTo(1.01)
     strokes = linkage.GetOutputPort("stroke").Eval(
-        linkage.GetMyContextFromRoot(simulator.get_context()))
+        linkage.GetMyContextFromRoot(simulator.get_context())
+    )
     assert_allclose(strokes, targets, atol=1e-3)  # and the four drives got there

@@ -19,25 +19,30 @@ from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from diagrams import scenarios
-from diagrams.mango_carry import (
+from workbench.diagrams import scenarios
+from workbench.diagrams.mango_carry import (
     MakeMangoCarryDiagram,
     PlanMangoCarry,
     ReadMangoRun,
     SimulateMangoCarry,
 )
-from studies.mango_carry import case_metrics
 from workbench.errors import WorkbenchInputError
 from workbench.mango_model import mango_plant_config
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
+from workbench.studies.mango_carry import case_metrics
 from workbench.systems.linkage import mango_mounts
 from workbench.systems.pneumatic_drive import PneumaticDrive
 
 
 def _run(composed: bool, duration: float = 0.8):
-    scenario = scenarios()["mango-carry"].load({  # the composed systems' timing: T_c = h
-        "log_period": 0.005, "time_step": 0.001, "drive.substeps": 1,
-        "drive.control_period": 0.001})
+    scenario = scenarios()["mango-carry"].load(
+        {  # the composed systems' timing: T_c = h
+            "log_period": 0.005,
+            "time_step": 0.001,
+            "drive.substeps": 1,
+            "drive.control_period": 0.001,
+        }
+    )
     built = MakeMangoCarryDiagram(scenario, composed_drive=composed)
     simulator = Simulator(built.diagram, built.CreateInitialContext())
     simulator.Initialize()
@@ -45,8 +50,11 @@ def _run(composed: bool, duration: float = 0.8):
     plant = built.plant
     for t in np.arange(0.05, duration + 1e-9, 0.05):
         simulator.AdvanceTo(t)
-        samples.append(plant.GetPositionsAndVelocities(
-            plant.GetMyContextFromRoot(simulator.get_context())).copy())
+        samples.append(
+            plant.GetPositionsAndVelocities(
+                plant.GetMyContextFromRoot(simulator.get_context())
+            ).copy()
+        )
     run = ReadMangoRun(built, simulator.get_context())
     _check_the_last_log_against_the_outputs(run, built, simulator.get_context())
     return np.array(samples), run, built
@@ -136,18 +144,34 @@ def test_default_layout_and_bad_indices():
     pressures = drive.GetOutputPort("chamber_pressures").Eval(context)
     assert np.all(pressures > 1e5)  # the air spring maps them to the present strokes
     with pytest.raises(WorkbenchInputError, match="position_indices"):
-        PneumaticDrive(PneumaticDriveParams(), StrokeControllerGains(), mango_mounts(1),
-                       state_size=4, position_indices=[0, 7])
+        PneumaticDrive(
+            PneumaticDriveParams(),
+            StrokeControllerGains(),
+            mango_mounts(1),
+            state_size=4,
+            position_indices=[0, 7],
+        )
     with pytest.raises(WorkbenchInputError, match="actuation_offset"):
-        PneumaticDrive(PneumaticDriveParams(), StrokeControllerGains(), mango_mounts(1),
-                       actuation_offset=[0.0, 0.0, 1.0])
+        PneumaticDrive(
+            PneumaticDriveParams(),
+            StrokeControllerGains(),
+            mango_mounts(1),
+            actuation_offset=[0.0, 0.0, 1.0],
+        )
 
 
 def _carry_forces(time_step: float, substeps: int, control_period: float = 0.001):
     """Grasp forces in {S} (N, T, 3) of a 2.5 s carry on the table, logged every 10 ms."""
-    scenario = scenarios()["mango-carry"].load({
-        "time_step": time_step, "drive.substeps": substeps, "log_period": 0.01,
-        "drive.control_period": control_period, "path.duration": 2.5, "settle_time": 0.3})
+    scenario = scenarios()["mango-carry"].load(
+        {
+            "time_step": time_step,
+            "drive.substeps": substeps,
+            "log_period": 0.01,
+            "drive.control_period": control_period,
+            "path.duration": 2.5,
+            "settle_time": 0.3,
+        }
+    )
     built = MakeMangoCarryDiagram(scenario)
     simulator = Simulator(built.diagram, built.CreateInitialContext())
     simulator.AdvanceTo(scenario.sim_duration)
@@ -200,10 +224,16 @@ def test_the_scenarios_own_step_keeps_the_studys_measures():
 def test_control_period_is_the_controllers_own():
     """T_c sets the law's rate and the integral's step: with the command held for 2 ms the
     valves get fewer distinct commands than with T_c = 1 ms, on the same 1 ms plant step."""
+
     def commands(control_period):
-        scenario = scenarios()["mango-carry"].load({
-            "time_step": 0.001, "drive.control_period": control_period, "duration": 0.6,
-            "log_period": 0.001})
+        scenario = scenarios()["mango-carry"].load(
+            {
+                "time_step": 0.001,
+                "drive.control_period": control_period,
+                "duration": 0.6,
+                "log_period": 0.001,
+            }
+        )
         built = MakeMangoCarryDiagram(scenario)
         simulator = Simulator(built.diagram, built.CreateInitialContext())
         simulator.AdvanceTo(scenario.sim_duration)
@@ -216,12 +246,17 @@ def test_control_period_is_the_controllers_own():
     assert 0.3 < changes.mean() < 0.6  # at 500 Hz every other one (held in between)
 
 
-@pytest.mark.parametrize("overrides, match", [
-    ({"time_step": 0.002, "drive.substeps": 1, "drive.control_period": 0.001},
-     "drive.control_period = 0.001: a whole multiple of time_step/drive.substeps = 0.002"),
-    ({"drive.control_period": 0.0}, "drive.control_period"),
-    ({"drive.control_period": 0.0015}, "whole multiple"),
-])
+@pytest.mark.parametrize(
+    "overrides, match",
+    [
+        (
+            {"time_step": 0.002, "drive.substeps": 1, "drive.control_period": 0.001},
+            "drive.control_period = 0.001: a whole multiple of time_step/drive.substeps = 0.002",
+        ),
+        ({"drive.control_period": 0.0}, "drive.control_period"),
+        ({"drive.control_period": 0.0015}, "whole multiple"),
+    ],
+)
 def test_bad_control_period(overrides, match):
     with pytest.raises(WorkbenchInputError, match=match):
         scenarios()["mango-carry"].load(overrides)
@@ -230,15 +265,22 @@ def test_bad_control_period(overrides, match):
 def _standalone(control_period=None, substeps=1):
     """A 2-joint drive (h = 2 ms) with fixed inputs, pre-charged: (drive, context)."""
     params, gains = PneumaticDriveParams(), StrokeControllerGains(k_i=50.0)
-    drive = PneumaticDrive(params, gains, mango_mounts(1), time_step=0.002, substeps=substeps,
-                           control_period=control_period)
+    drive = PneumaticDrive(
+        params,
+        gains,
+        mango_mounts(1),
+        time_step=0.002,
+        substeps=substeps,
+        control_period=control_period,
+    )
     context = drive.CreateDefaultContext()
     theta, rates = [1.2, 1.9], [0.4, -0.6]
     strokes, _ = drive._linkage.strokes_and_arms(theta)
     drive.SetChamberPressures(context, 4.0e5, 3.6e5, strokes)
     drive.GetInputPort("joint_state").FixValue(context, theta + rates)
     drive.GetInputPort("desired_state").FixValue(
-        context, [strokes[0] + 0.0015, strokes[1] - 0.001, 0.01, -0.02])  # within the zone
+        context, [strokes[0] + 0.0015, strokes[1] - 0.001, 0.01, -0.02]
+    )  # within the zone
     return drive, context
 
 
@@ -247,7 +289,7 @@ def test_held_command_and_integral_step_by_the_control_period():
     the one at t = h holds both; the one at t = 2h runs it again."""
     drive, context = _standalone(control_period=0.004)
     n = drive.num_joints
-    z_u = lambda c: c.get_discrete_state(0).get_value()[5 * n:].copy()  # noqa: E731
+    z_u = lambda c: c.get_discrete_state(0).get_value()[5 * n :].copy()  # noqa: E731
     desired = drive.GetInputPort("desired_state").Eval(context)
     _, _, _, strokes, *_ = drive._sample_entry.Eval(context)
     errors = desired[:n] - np.asarray(strokes)
@@ -281,14 +323,15 @@ def test_a_substep_runs_the_law_on_the_carried_on_sample():
     x1 = cylinders.chamber_update(x, strokes, u0, drive._supply, pressures)
     s1 = [s + v * h for s, v in zip(strokes, rates)]
     reference = [q + desired[n + i] * h for i, q in enumerate(desired[:n])] + desired[n:]
-    u1, z1 = drive._controller.law(reference, s1 + rates, cylinders.pressure_list(x1, s1),
-                                   drive._gains, z0)
+    u1, z1 = drive._controller.law(
+        reference, s1 + rates, cylinders.pressure_list(x1, s1), drive._gains, z0
+    )
     x2 = cylinders.chamber_update(x1, s1, u1, drive._supply)
     context.SetDiscreteState(drive.EvalUniquePeriodicDiscreteUpdate(context))
     after = context.get_discrete_state(0).get_value()
     np.testing.assert_allclose(after, x2 + z1 + u1, rtol=1e-14, atol=1e-18)
     assert np.abs(np.subtract(u1, u0)).max() > 1e-6  # the second law did change the command
-    np.testing.assert_allclose(after[2 * n: 3 * n], s1)  # the stroke the flow ended at
+    np.testing.assert_allclose(after[2 * n : 3 * n], s1)  # the stroke the flow ended at
 
 
 def test_signals_are_the_four_outputs_side_by_side():
@@ -301,6 +344,7 @@ def test_signals_are_the_four_outputs_side_by_side():
         context.SetDiscreteState(drive.EvalUniquePeriodicDiscreteUpdate(context))
         parts = [drive.GetOutputPort(name).Eval(context) for name in names]
         assert [len(p) for p in parts] == [4, 2, 4, 2]
-        np.testing.assert_array_equal(drive.GetOutputPort("signals").Eval(context),
-                                      np.concatenate(parts))
+        np.testing.assert_array_equal(
+            drive.GetOutputPort("signals").Eval(context), np.concatenate(parts)
+        )
         assert np.abs(parts[1]).max() > 0  # air does flow

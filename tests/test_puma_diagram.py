@@ -5,8 +5,8 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from pydrake.systems.analysis import Simulator
 
-from diagrams import get_scenario, scenarios
-from diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassageDiagram
+from workbench.diagrams import get_scenario, scenarios
+from workbench.diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassageDiagram
 from workbench.kinematics import puma
 
 
@@ -44,7 +44,9 @@ def test_monitors_and_loggers_do_not_act_on_the_plant():
     for diagram, plant in [(full.diagram, full.plant), (bare, station.plant)]:
         simulator = Simulator(diagram)
         simulator.AdvanceTo(0.3)
-        states.append(plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(simulator.get_context())))
+        states.append(
+            plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(simulator.get_context()))
+        )
     assert_array_equal(states[0], states[1])
 
 
@@ -56,7 +58,9 @@ def test_arm_starts_on_the_programme_at_rest():
     assert_allclose(q[:6], built.plan.q[0])
     assert q[6] == 0.0
     X_BF = puma.forward_kinematics(q[:6])
-    X_WF = built.plant.EvalBodyPoseInWorld(context, built.plant.GetBodyByName("link6")).GetAsMatrix4()
+    X_WF = built.plant.EvalBodyPoseInWorld(
+        context, built.plant.GetBodyByName("link6")
+    ).GetAsMatrix4()
     assert_allclose(X_WF[:3, 3], X_BF[:3, 3] + np.asarray(scenario.robot_base), atol=1e-12)
     assert_allclose(X_WF, built.plan.X_WF[0], atol=1e-9)
 
@@ -83,10 +87,15 @@ def test_monitor_torque_holds_gravity_at_rest():
     """At rest the drive torque M of (8) equals the gravity torque plus the contact's."""
     entry, scenario = _kv()
     t_dwell_end = scenario.path.approach_time + scenario.path.dwell_time
-    run, built = entry.simulate(entry.load({"contact.model": "kelvin_voigt", "duration": t_dwell_end,
-                                            "contact.stiffness": 1.0e-3}))
+    run, built = entry.simulate(
+        entry.load(
+            {"contact.model": "kelvin_voigt", "duration": t_dwell_end, "contact.stiffness": 1.0e-3}
+        )
+    )
     plant = built.plant
     context = plant.CreateDefaultContext()
-    plant.SetPositions(context, built.puma.model_instance, np.append(run.q[-1], run.tool_joint[-1, 0]))
+    plant.SetPositions(
+        context, built.puma.model_instance, np.append(run.q[-1], run.tool_joint[-1, 0])
+    )
     tau_g = plant.CalcGravityGeneralizedForces(context)[:6]
     assert_allclose(run.torque[-1], -tau_g, atol=0.05 + 0.01 * np.abs(tau_g).max())

@@ -9,8 +9,8 @@ import math
 
 import pytest
 
-from studies import puma_force_gains as study
 from workbench.claims import ClaimResult
+from workbench.studies import puma_force_gains as study
 
 
 @pytest.fixture(scope="module")
@@ -26,8 +26,13 @@ def _case(summary, k_pf, zeta, damping=100.0):
 
 def test_quick_run_writes_its_files(result):
     out, summary = result
-    for name in ("cases.csv", "summary.json", "force_responses.png", "settling_vs_kpf.png",
-                 "zeta_sweep.png"):
+    for name in (
+        "cases.csv",
+        "summary.json",
+        "force_responses.png",
+        "settling_vs_kpf.png",
+        "zeta_sweep.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     with open(out / "cases.csv") as f:
         rows = list(csv.DictReader(f))
@@ -35,7 +40,10 @@ def test_quick_run_writes_its_files(result):
     assert len(rows) == expected and all(r["status"] == "ok" for r in rows)
     assert len(list((out / "series").glob("*.csv"))) == expected
     on_disk = json.loads((out / "summary.json").read_text())
-    assert on_disk["study"] == study.NAME and on_disk["parameters"]["contact"]["model"] == "kelvin_voigt"
+    assert (
+        on_disk["study"] == study.NAME
+        and on_disk["parameters"]["contact"]["model"] == "kelvin_voigt"
+    )
 
 
 def test_the_step_starts_from_the_position_mode_force(result):

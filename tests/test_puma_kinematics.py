@@ -11,8 +11,14 @@ from workbench.kinematics import puma
 
 DEG = np.pi / 180.0
 # Table 1 as printed (mm, degrees): alpha, a, d. Typed again so the module's table is checked.
-TABLE_1_MM = [(-90, 0.0, 0.0), (0, 431.8, 149.09), (90, -20.32, 0.0),
-              (-90, 0.0, 433.07), (90, 0.0, 0.0), (0, 0.0, 56.25)]
+TABLE_1_MM = [
+    (-90, 0.0, 0.0),
+    (0, 431.8, 149.09),
+    (90, -20.32, 0.0),
+    (-90, 0.0, 433.07),
+    (90, 0.0, 0.0),
+    (0, 0.0, 56.25),
+]
 A2, A3, D2, D4, D6 = 0.4318, -0.02032, 0.14909, 0.43307, 0.05625
 
 
@@ -65,8 +71,9 @@ def near_singular_q(rng, n=20):
         gx = A2 + A3 * np.cos(q[2]) + D4 * np.sin(q[2])
         gy = A3 * np.sin(q[2]) - D4 * np.cos(q[2])
         u_target = rng.choice([-1, 1]) * rng.uniform(1e-7, 1e-6)
-        q[1] = wrap(rng.choice([-1, 1]) * np.arccos(u_target / np.hypot(gx, gy))
-                    - np.arctan2(gy, gx))
+        q[1] = wrap(
+            rng.choice([-1, 1]) * np.arccos(u_target / np.hypot(gx, gy)) - np.arctan2(gy, gx)
+        )
         out.append(q)
     return np.array(out)
 
@@ -89,9 +96,9 @@ def test_fk_equals_dh_product(q):
 def test_fk_equals_printed_closed_form(q):
     c, s = np.cos(q), np.sin(q)
     c23, s23 = np.cos(q[1] + q[2]), np.sin(q[1] + q[2])
-    px = c[0] * (D6 * (c23 * c[3] * s[4] + s23 * c[4]) + D4 * s23 + A3 * c23 + A2 * c[1]) - s[
-        0
-    ] * (D6 * s[3] * s[4] + D2)
+    px = c[0] * (D6 * (c23 * c[3] * s[4] + s23 * c[4]) + D4 * s23 + A3 * c23 + A2 * c[1]) - s[0] * (
+        D6 * s[3] * s[4] + D2
+    )
     pz = -D6 * (s23 * c[3] * s[4] - c23 * c[4]) + D4 * c23 - A3 * s23 - A2 * s[1]
     p = puma.forward_kinematics(q)[:3, 3]
     assert_allclose([p[0], p[2]], [px, pz], atol=1e-14)
@@ -126,8 +133,9 @@ def test_drawn_pose_is_wrist_singular_and_nearly_stretched():
     )
     noflip = [s for s in solutions if s.wrist == "noflip" and abs(s.q[4]) < 1e-9]
     assert noflip and all(s.q[3] == pytest.approx(0.3) for s in noflip)
-    assert any(np.abs(wrap(s.q - puma.POSE_DRAWN - [0, 0, 0, 0.3, 0, -0.3])).max() < 1e-9
-               for s in noflip)
+    assert any(
+        np.abs(wrap(s.q - puma.POSE_DRAWN - [0, 0, 0, 0.3, 0, -0.3])).max() < 1e-9 for s in noflip
+    )
 
 
 def test_batch_fk_equals_single():
@@ -155,7 +163,7 @@ def test_eight_branches_with_geometric_labels(q):
     labels = {(s.shoulder, s.elbow, s.wrist) for s in solutions}
     assert labels == set(puma.BRANCH_LABELS)
     Q = np.array([s.q for s in solutions])
-    assert np.min([np.abs(wrap(a - b)).max() for i, a in enumerate(Q) for b in Q[i + 1:]]) > 1e-6
+    assert np.min([np.abs(wrap(a - b)).max() for i, a in enumerate(Q) for b in Q[i + 1 :]]) > 1e-6
     for s in solutions:
         frames = dh_frames(s.q)
         p_shoulder = np.array([0.0, 0.0, 0.0])
@@ -236,8 +244,14 @@ def test_boundary_pose_is_clamped_not_rejected():
 
 
 @pytest.mark.parametrize(
-    "X", [np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, 1.0, -1.0, 1.0]),
-          np.diag([2.0, 1.0, 1.0, 1.0])], ids=["shape", "nan", "reflection", "scaled"]
+    "X",
+    [
+        np.eye(3),
+        np.full((4, 4), np.nan),
+        np.diag([1.0, 1.0, -1.0, 1.0]),
+        np.diag([2.0, 1.0, 1.0, 1.0]),
+    ],
+    ids=["shape", "nan", "reflection", "scaled"],
 )
 def test_bad_pose_input(X):
     with pytest.raises(WorkbenchInputError, match="X_0F"):
@@ -245,10 +259,17 @@ def test_bad_pose_input(X):
 
 
 # Corke's PUMA 560 (Robotics Toolbox for MATLAB, mdl_puma560.m; Paul's convention): d, a, alpha.
-CORKE_DH = [(0.0, 0.0, 90), (0.0, 431.8, 0), (150.05, 20.3, -90),
-            (431.8, 0.0, 90), (0.0, 0.0, -90), (0.0, 0.0, 0)]
-CORKE_QLIM_DEG = np.array([[-160, 160], [-45, 225], [-225, 45], [-110, 170], [-100, 100],
-                           [-266, 266]])
+CORKE_DH = [
+    (0.0, 0.0, 90),
+    (0.0, 431.8, 0),
+    (150.05, 20.3, -90),
+    (431.8, 0.0, 90),
+    (0.0, 0.0, -90),
+    (0.0, 0.0, 0),
+]
+CORKE_QLIM_DEG = np.array(
+    [[-160, 160], [-45, 225], [-225, 45], [-110, 170], [-100, 100], [-266, 266]]
+)
 
 
 def test_joint_limits_are_corke_ranges_in_this_convention():

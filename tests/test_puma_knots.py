@@ -59,8 +59,9 @@ def test_one_segment_is_the_whole_chord_and_depth_shrinks_the_circle():
 def test_knot_sag_matches_the_planners_knots(n):
     """Mid-chord immersion of the planner's own knots (sphere, tilted arc) is h + x1."""
     sphere = SphereSurface()
-    config = SurfacePathConfig(knots=n + 1, depth=H, arc_angle=math.pi, arc_tilt=0.785,
-                               interpolation="segments")
+    config = SurfacePathConfig(
+        knots=n + 1, depth=H, arc_angle=math.pi, arc_tilt=0.785, interpolation="segments"
+    )
     knots, _ = knot_points(sphere, config)
     centre = np.asarray(sphere.center)
     mids = 0.5 * (knots[1:] + knots[:-1])
@@ -75,7 +76,8 @@ def test_reduction_factor_hand_values():
     # It is the sag ratio, and relative to n₀ the ratio of the two factors.
     assert reduction_factor(math.pi, 6) == pytest.approx(text_sag(R, math.pi, 6) / R)
     assert reduction_factor(math.pi, 12, 3) == pytest.approx(
-        reduction_factor(math.pi, 12) / reduction_factor(math.pi, 3))
+        reduction_factor(math.pi, 12) / reduction_factor(math.pi, 3)
+    )
 
 
 @pytest.mark.parametrize("n", [2, 5, 10, 40])
@@ -163,7 +165,7 @@ def test_bad_input_raises(call):
 
 @pytest.fixture(scope="module")
 def quick_summary(tmp_path_factory):
-    from studies import puma_knots
+    from workbench.studies import puma_knots
 
     out = tmp_path_factory.mktemp("study") / puma_knots.NAME
     summary = puma_knots.run(out, quick=True, executor="serial")
@@ -172,8 +174,14 @@ def quick_summary(tmp_path_factory):
 
 def test_quick_study_writes_its_folder(quick_summary):
     out, summary = quick_summary
-    for name in ("cases.csv", "knot_sweep.csv", "summary.json", "error_vs_segments.png",
-                 "ratio_vs_m.png", "normal_force.png"):
+    for name in (
+        "cases.csv",
+        "knot_sweep.csv",
+        "summary.json",
+        "error_vs_segments.png",
+        "ratio_vs_m.png",
+        "normal_force.png",
+    ):
         assert (out / name).is_file(), name
     assert json.loads((out / "summary.json").read_text())["study"] == "puma-knots"
     assert summary["parameters"]["kv"]["path"]["arc_angle"] == pytest.approx(math.pi)
@@ -185,8 +193,9 @@ def test_frictionless_kelvin_voigt_error_is_c_times_x1(quick_summary):
     _, summary = quick_summary
     rows = summary["cases"]["kv_frictionless"]
     for r in rows.values():
-        assert r["peak_error_N"] == pytest.approx(1e4 * knot_sag(R, H, math.pi, r["segments"]),
-                                                  rel=0.10)
+        assert r["peak_error_N"] == pytest.approx(
+            1e4 * knot_sag(R, H, math.pi, r["segments"]), rel=0.10
+        )
         assert r["peak_error_ratio"] == pytest.approx(r["m_ratio"], rel=0.10)
         # The force at the knots is c·h (to the arm's gravity sag of ~1 N).
         assert r["knot_force_mean_N"] == pytest.approx(50.0, abs=2.0)
@@ -197,7 +206,7 @@ def test_frictionless_kelvin_voigt_error_is_c_times_x1(quick_summary):
 def test_friction_adds_saps_sliding_term_and_claim_holds(quick_summary):
     """With f = 0.25 SAP adds ≈ c·(δt + τ)·f·|v| everywhere; measured from the knots, the
     error is again c·x1, so C3 holds on the text's values."""
-    from studies import puma_knots
+    from workbench.studies import puma_knots
 
     _, summary = quick_summary
     kv, free = summary["cases"]["kv"], summary["cases"]["kv_frictionless"]

@@ -13,7 +13,7 @@ from pydrake.multibody.tree import RotationalInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-import sdf
+from workbench import models
 from workbench.errors import WorkbenchInputError
 from workbench.kinematics import puma
 from workbench.puma_model import (
@@ -24,7 +24,7 @@ from workbench.puma_model import (
     AddPuma,
 )
 
-SDF_PATH = Path(sdf.__file__).with_name("puma560") / "puma560.sdf"
+SDF_PATH = Path(models.__file__).with_name("puma560") / "puma560.sdf"
 TABLE2_MASS = {"link2": 17.4, "link3": 4.8, "link4": 0.82, "link5": 0.34, "link6": 0.09}
 TABLE2_MOMENTS = {
     "link2": (0.130, 0.524, 0.539),
@@ -39,15 +39,25 @@ def _dh(theta, d, a, alpha):
     """Rz(θ)·Tz(d)·Tx(a)·Rx(α), written out independently of workbench.kinematics."""
     ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
     return np.array(
-        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d],
-         [0, 0, 0, 1]]
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0, sa, ca, d],
+            [0, 0, 0, 1],
+        ]
     )
 
 
 def _table1_product(q):
     """A1·…·A6 from Table 1 typed in mm and degrees."""
-    rows = [(-90, 0, 0), (0, 431.8, 149.09), (90, -20.32, 0), (-90, 0, 433.07), (90, 0, 0),
-            (0, 0, 56.25)]  # (alpha deg, a mm, d mm)
+    rows = [
+        (-90, 0, 0),
+        (0, 431.8, 149.09),
+        (90, -20.32, 0),
+        (-90, 0, 433.07),
+        (90, 0, 0),
+        (0, 0, 56.25),
+    ]  # (alpha deg, a mm, d mm)
     X = np.eye(4)
     for (alpha, a, d), theta in zip(rows, q):
         X = X @ _dh(theta, d / 1000, a / 1000, np.radians(alpha))
@@ -107,8 +117,10 @@ def test_tool_frames_follow_the_prismatic_joint():
     for q, d7 in zip(_random_q(rng, 20), rng.uniform(lower, upper, 20)):
         plant.SetPositions(context, model.model_instance, np.r_[q, d7])
         X_BF = puma.forward_kinematics(q)
-        for frame, offset in [(model.tool_tip_frame, TOOL_TIP_OFFSET),
-                              (model.tool_sphere_center_frame, TOOL_CYLINDER_LENGTH)]:
+        for frame, offset in [
+            (model.tool_tip_frame, TOOL_TIP_OFFSET),
+            (model.tool_sphere_center_frame, TOOL_CYLINDER_LENGTH),
+        ]:
             X_BT = plant.CalcRelativeTransform(context, model.base_frame, frame).GetAsMatrix4()
             assert_allclose(X_BT, X_BF @ _dh(0, offset + d7, 0, 0), atol=1e-12, rtol=0)
     assert TOOL_TIP_OFFSET == pytest.approx(0.12) and TOOL_SPHERE_RADIUS == 0.03
@@ -216,10 +228,22 @@ def _armstrong_com_in_base(q):
     Modified DH (Craig) on this arm's lengths: Armstrong's frame 2 origin kept at d2 = 0.2435
     on the shoulder axis, the rest from Table 1.
     """
-    mdh = [(0, 0, 0), (-90, 0, 0.2435), (0, 0.4318, 0.14909 - 0.2435), (90, -0.02032, 0.43307),
-           (-90, 0, 0), (90, 0, 0)]  # (alpha_{i-1} deg, a_{i-1}, d_i)
-    coms = [None, (0.068, 0.006, -0.016), (0, -0.070, 0.014), (0, 0, -0.019), (0, 0, 0),
-            (0, 0, 0.032)]
+    mdh = [
+        (0, 0, 0),
+        (-90, 0, 0.2435),
+        (0, 0.4318, 0.14909 - 0.2435),
+        (90, -0.02032, 0.43307),
+        (-90, 0, 0),
+        (90, 0, 0),
+    ]  # (alpha_{i-1} deg, a_{i-1}, d_i)
+    coms = [
+        None,
+        (0.068, 0.006, -0.016),
+        (0, -0.070, 0.014),
+        (0, 0, -0.019),
+        (0, 0, 0),
+        (0, 0, 0.032),
+    ]
     X, out = np.eye(4), {}
     for i, ((alpha, a, d), theta) in enumerate(zip(mdh, q), start=1):
         X = X @ _dh(0, 0, a, np.radians(alpha)) @ _dh(theta, d, 0, 0)
@@ -242,8 +266,9 @@ def test_centres_of_mass_are_armstrongs_points():
 def test_joints_limits_and_actuators():
     plant, model, _ = _make()
     for joint, (lower, upper) in zip(model.arm_joints, puma.JOINT_LIMITS):
-        assert_allclose([joint.position_lower_limit(), joint.position_upper_limit()],
-                        [lower, upper], atol=1e-11)
+        assert_allclose(
+            [joint.position_lower_limit(), joint.position_upper_limit()], [lower, upper], atol=1e-11
+        )
     names = [plant.get_joint_actuator(i).name() for i in plant.GetJointActuatorIndices()]
     assert names == [*PUMA_NAMES.arm_actuators, PUMA_NAMES.tool_actuator]
     assert_allclose(plant.MakeActuationMatrix(), np.eye(7))  # actuation order = joint order
@@ -260,8 +285,10 @@ def test_no_collision_geometry_in_the_model():
     plant.Finalize()
     inspector = scene_graph.model_inspector()
     assert plant.GetCollisionGeometriesForBody(model.tool_body) == []
-    assert all(plant.GetCollisionGeometriesForBody(plant.get_body(b)) == []
-               for b in plant.GetBodyIndices(model.model_instance))
+    assert all(
+        plant.GetCollisionGeometriesForBody(plant.get_body(b)) == []
+        for b in plant.GetBodyIndices(model.model_instance)
+    )
     assert inspector.num_geometries() > 10  # the visuals are there
 
 

@@ -8,9 +8,9 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import quad
 
-from studies import puma_tissue
 from workbench.contact.surfaces import ZSurface
 from workbench.errors import WorkbenchInputError
+from workbench.studies import puma_tissue
 from workbench.tissue_metrics import (
     fit_quadratic,
     height_field_force_coefficient,
@@ -45,15 +45,17 @@ def _cap_integral(depth, tool_radius, tissue_radius, g):
 
 @pytest.mark.parametrize("depth", [1e-4, 0.002, 0.008, 0.02])
 def test_sphere_in_sphere_force_matches_direct_quadrature(depth):
-    assert_allclose(sphere_in_sphere_force(depth, r, R, 5e7), _cap_integral(depth, r, R, 5e7),
-                    rtol=1e-9)
+    assert_allclose(
+        sphere_in_sphere_force(depth, r, R, 5e7), _cap_integral(depth, r, R, 5e7), rtol=1e-9
+    )
 
 
 def test_sphere_in_sphere_force_tends_to_the_paraboloid_and_falls_below_it():
     a = paraboloid_force_coefficient(r, R, 1.0 / R)
     assert_allclose(a, np.pi * 0.024 / R)
     ratio = sphere_in_sphere_force([1e-4, 0.002, 0.012], r, R, 1.0 / R) / (
-        a * np.array([1e-4, 0.002, 0.012]) ** 2)
+        a * np.array([1e-4, 0.002, 0.012]) ** 2
+    )
     assert_allclose(ratio[0], 1.0, rtol=1e-3)
     assert ratio[0] > ratio[1] > ratio[2] > 0.85  # the cap grows wide: 0.984 at 2 mm, 0.904 at 12
     assert sphere_in_sphere_force(0.0, r, R, 1.0) == 0.0
@@ -69,19 +71,26 @@ def test_bone_curves_add_the_bone_past_the_thickness():
     E, t = 8e6, 0.005
     with_bone = sphere_over_bone_force(d, r, R, E, t, 100.0)
     assert_allclose(with_bone[:3], sphere_in_sphere_force(d[:3], r, R, E / R))
-    assert_allclose(with_bone[3] - sphere_in_sphere_force(0.009, r, R, E / R),
-                    _cap_integral(0.004, r, R - t, 100.0 * E / R), rtol=1e-9)
+    assert_allclose(
+        with_bone[3] - sphere_in_sphere_force(0.009, r, R, E / R),
+        _cap_integral(0.004, r, R - t, 100.0 * E / R),
+        rtol=1e-9,
+    )
 
 
 def test_height_field_coefficient_reduces_to_the_sphere_and_hessian_to_differences():
     # A convex sphere of radius R is the height field with H = −I/R at its top.
-    assert_allclose(height_field_force_coefficient(r, -np.eye(2) / R, 3.0),
-                    paraboloid_force_coefficient(r, R, 3.0))
+    assert_allclose(
+        height_field_force_coefficient(r, -np.eye(2) / R, 3.0),
+        paraboloid_force_coefficient(r, R, 3.0),
+    )
     surface, (x, y), h = ZSurface(), (0.1, 0.45), 1e-6
-    numeric = np.column_stack([
-        (surface.gradient(x + h, y) - surface.gradient(x - h, y)) / (2 * h),
-        (surface.gradient(x, y + h) - surface.gradient(x, y - h)) / (2 * h),
-    ])
+    numeric = np.column_stack(
+        [
+            (surface.gradient(x + h, y) - surface.gradient(x - h, y)) / (2 * h),
+            (surface.gradient(x, y + h) - surface.gradient(x, y - h)) / (2 * h),
+        ]
+    )
     assert_allclose(zsurface_hessian(surface, x, y), numeric, atol=1e-6)
     with pytest.raises(WorkbenchInputError, match="hessian"):
         height_field_force_coefficient(r, np.eye(2) * 40.0, 1.0)
@@ -112,8 +121,14 @@ def quick(tmp_path_factory):
 
 def test_quick_run_writes_its_files(quick):
     out, summary = quick
-    for name in ("force_depth.csv", "modulus_vs_operating_depth.csv", "force_depth.png",
-                 "modulus_calibration.png", "summary.json", "sweep/cases.csv"):
+    for name in (
+        "force_depth.csv",
+        "modulus_vs_operating_depth.csv",
+        "force_depth.png",
+        "modulus_calibration.png",
+        "summary.json",
+        "sweep/cases.csv",
+    ):
         assert (out / name).stat().st_size > 0, name
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk["study"] == puma_tissue.NAME and on_disk["provenance"]["drake"]
@@ -121,8 +136,13 @@ def test_quick_run_writes_its_files(quick):
     with open(out / "force_depth.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == len(on_disk["parameters"]["depths_m"])
-    assert {"F_sphere_kelvin_voigt_N", "F_sphere_hydroelastic_bone_N",
-            "F_zsurface_hydroelastic_N", "linear_law_N", "sphere_exact_N"} <= set(rows[0])
+    assert {
+        "F_sphere_kelvin_voigt_N",
+        "F_sphere_hydroelastic_bone_N",
+        "F_zsurface_hydroelastic_N",
+        "linear_law_N",
+        "sphere_exact_N",
+    } <= set(rows[0])
     assert puma_tissue.claims(summary) == []
 
 
@@ -146,8 +166,9 @@ def test_kelvin_voigt_is_law_9_and_bone_adds_in_parallel(quick):
 def test_hydroelastic_bone_slope_follows_the_exact_spheres(quick):
     slopes = quick[1]["metrics"]["slope_ratio_past_thickness"]
     assert slopes["hydroelastic"] > 10.0
-    assert_allclose(slopes["hydroelastic"], slopes["hydroelastic_expected_exact_spheres"],
-                    rtol=0.03)
+    assert_allclose(
+        slopes["hydroelastic"], slopes["hydroelastic_expected_exact_spheres"], rtol=0.03
+    )
 
 
 def test_hydroelastic_quadratic_fit_against_the_closed_forms(quick):
@@ -168,8 +189,11 @@ def test_calibrated_modulus_scales_as_one_over_operating_depth(quick):
     # the excess shrinks as the patch grows.
     excess = E / np.array(e["modulus_exact_sphere_Pa"]) - 1.0
     assert np.all(excess > 0.0) and np.all(np.diff(excess) < 0.0)
-    assert_allclose(e["modulus_at_operating_depth_Pa"],
-                    quick[1]["metrics"]["cases"]["sphere_hydroelastic"]["modulus_Pa"], rtol=1e-9)
+    assert_allclose(
+        e["modulus_at_operating_depth_Pa"],
+        quick[1]["metrics"]["cases"]["sphere_hydroelastic"]["modulus_Pa"],
+        rtol=1e-9,
+    )
 
 
 def test_bad_overrides_name_the_key(tmp_path):

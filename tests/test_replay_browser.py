@@ -78,9 +78,7 @@ def _build_scene(
         plant.RegisterVisualGeometry(ball, RigidTransform(), Sphere(0.1), "ball", np.array(BLUE))
         plant.RegisterCollisionGeometry(ball, RigidTransform(), Sphere(0.1), "ball", friction)
     plant.Finalize()
-    handles = AddMeshcatVisualization(
-        builder, plant, scene_graph, meshcat, **visualization_options
-    )
+    handles = AddMeshcatVisualization(builder, plant, scene_graph, meshcat, **visualization_options)
     simulator = Simulator(builder.Build())
     if ball is not None:
         plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
@@ -269,8 +267,18 @@ def test_cli_replay_of_the_massage_scenario_is_drawn(tmp_path, chromium_path):
     from workbench.cli import main
 
     replay = tmp_path / "r.html"
-    code = main(["run", "puma-sphere-position", "--duration", "0.3",
-                 "--set", "contact.model=kelvin_voigt", "--record", str(replay)])
+    code = main(
+        [
+            "run",
+            "puma-sphere-position",
+            "--duration",
+            "0.3",
+            "--set",
+            "contact.model=kelvin_voigt",
+            "--record",
+            str(replay),
+        ]
+    )
     assert code == 0 and replay.stat().st_size > 1_000_000
     empty_html = tmp_path / "empty.html"
     _record_scene(with_bodies=False, path=empty_html)
@@ -279,7 +287,10 @@ def test_cli_replay_of_the_massage_scenario_is_drawn(tmp_path, chromium_path):
     scene = matplotlib.image.imread(tmp_path / "scene.png")[..., :3]
     empty = matplotlib.image.imread(tmp_path / "empty.png")[..., :3]
     changed = np.abs(scene - empty).max(axis=-1) > 0.1
-    assert changed.mean() > 0.01, f"only {changed.mean():.2%} of the pixels differ from an empty scene"
+    assert changed.mean() > 0.01, (
+        f"only {changed.mean():.2%} of the pixels differ from an empty scene"
+    )
+
     # The tissue sphere's skin colour (workbench.contact.tissue) is on screen.
     def skin(rgb):
         r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]

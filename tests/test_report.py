@@ -8,7 +8,8 @@ from workbench.report import render_report
 def test_every_claim_has_one_row_and_pipes_are_escaped():
     text = render_report(
         [ClaimResult("C2", "max |f − f_d| = 3.6 % of f_d", True, ["puma-force/force.png"], "why")],
-        quick=True, provenance={"drake": "x", "python": "y", "git_commit": "abc"},
+        quick=True,
+        provenance={"drake": "x", "python": "y", "git_commit": "abc"},
         studies={"puma-force": "the study"},
     )
     rows = [line for line in text.splitlines() if line.startswith("| C")]
@@ -29,9 +30,13 @@ def test_report_only_needs_the_summaries(tmp_path, capsys):
 
 def test_a_claim_backed_by_two_studies_gets_two_rows():
     text = render_report(
-        [ClaimResult("C9", "runs: 37.2 kgf·cm", None, [], "start matters"),
-         ClaimResult("C9", "sweep: n = 7 needs 40.6 kgf·cm", True, [], "")],
-        quick=False, provenance={}, studies={},
+        [
+            ClaimResult("C9", "runs: 37.2 kgf·cm", None, [], "start matters"),
+            ClaimResult("C9", "sweep: n = 7 needs 40.6 kgf·cm", True, [], ""),
+        ],
+        quick=False,
+        provenance={},
+        studies={},
     )
     rows = [line for line in text.splitlines() if line.startswith("| C9")]
     assert len(rows) == 2

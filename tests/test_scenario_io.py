@@ -80,7 +80,11 @@ def test_missing_file(tmp_path):
 def test_numpy_override_values_are_accepted(scenario_file):
     import numpy as np
 
-    s = load_scenario(Outer, scenario_file, {"inner.depth": np.float64(0.004), "time_step": np.linspace(0, 1, 3)[1]})
+    s = load_scenario(
+        Outer,
+        scenario_file,
+        {"inner.depth": np.float64(0.004), "time_step": np.linspace(0, 1, 3)[1]},
+    )
     assert s.inner.depth == 0.004 and s.time_step == 0.5 and type(s.inner.depth) is float
 
 

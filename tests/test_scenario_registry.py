@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from diagrams import get_scenario, scenarios
+from workbench.diagrams import get_scenario, scenarios
 
 
 @pytest.mark.parametrize("name", sorted(scenarios()))

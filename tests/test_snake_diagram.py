@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import diagrams
-from diagrams import SCENARIO_DIR, ScenarioEntry
-from diagrams.snake_scenario import SnakeScenario
-from diagrams.snake_tunnel import (
+import workbench.diagrams
+from workbench.diagrams import SCENARIO_DIR, ScenarioEntry
+from workbench.diagrams.snake_scenario import SnakeScenario
+from workbench.diagrams.snake_tunnel import (
     KGF,
     MakeSnakeTunnelDiagram,
     PlanSnakePath,
@@ -27,7 +27,9 @@ def _scenario(name="snake-tunnel-lab", **overrides) -> SnakeScenario:
 
 
 def _entry(name="snake-tunnel-lab") -> ScenarioEntry:
-    return ScenarioEntry(name, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel, PlanSnakePath)
+    return ScenarioEntry(
+        name, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel, PlanSnakePath
+    )
 
 
 @pytest.fixture(scope="module")
@@ -91,7 +93,9 @@ def test_accelerations_jump_velocities_do_not_in_the_reference(lab_run):
 def test_columns_for_timeseries(lab_run):
     run, _ = lab_run
     columns = run.columns()
-    assert {"t", "torque_phi1", "q_carriage_x", "clearance", "tip_error", "a_desired_phi7"} <= set(columns)
+    assert {"t", "torque_phi1", "q_carriage_x", "clearance", "tip_error", "a_desired_phi7"} <= set(
+        columns
+    )
     assert all(len(c) == len(run.t) for c in columns.values())
 
 
@@ -146,11 +150,13 @@ def test_normal_gravity_loads_psi1_not_phi(lab_run):
 def test_cli_run_writes_timeseries(tmp_path, monkeypatch):
     from workbench import cli
 
-    monkeypatch.setattr(diagrams, "get_scenario", lambda name: _entry(name))
+    monkeypatch.setattr(workbench.diagrams, "get_scenario", lambda name: _entry(name))
     assert cli.main(["run", "snake-tunnel-lab", "--duration", "0.2", "--out", str(tmp_path)]) == 0
     with open(tmp_path / "timeseries.csv") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == 21 and "torque_phi1" in rows[0] and float(rows[-1]["t"]) == pytest.approx(0.2)
+    assert (
+        len(rows) == 21 and "torque_phi1" in rows[0] and float(rows[-1]["t"]) == pytest.approx(0.2)
+    )
 
 
 def test_um_scenario_smoke():

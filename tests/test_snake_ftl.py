@@ -18,7 +18,6 @@ from workbench.kinematics.snake import (
 from workbench.planning.tangent_arc import appendix2_radii, plan_path
 from workbench.planning.tunnel import TunnelConfig, check_tunnel, load_tunnel
 
-
 # --- independent geometry (no planner code) -------------------------------------------------
 
 
@@ -287,5 +286,6 @@ def test_ftl_17_links_of_1m_in_the_x10_tunnel(radius):
     joints = solution.joint_positions
     assert_allclose(np.linalg.norm(np.diff(joints, axis=1), axis=-1), 1.0, rtol=1e-13)
     assert _link_wall_clearance(joints, tunnel).min() > 0
-    assert_allclose(forward_kinematics_planar(solution.phi, lengths, base=joints[:, 0]), joints,
-                    atol=1e-12)
+    assert_allclose(
+        forward_kinematics_planar(solution.phi, lengths, base=joints[:, 0]), joints, atol=1e-12
+    )

@@ -25,8 +25,15 @@ from workbench.snake_metrics import (
 def _segment_then_arc(straight: float, radius: float, sweep: float = math.pi) -> TangentArcPath:
     """Along +x for `straight`, then a left arc of `radius` about (straight, radius)."""
     segment = Segment(np.array([0.0, 0.0]), np.array([straight, 0.0]), 0.0, straight)
-    arc = Arc(np.array([straight, radius]), radius, +1, -math.pi / 2, sweep, straight,
-              straight + radius * sweep)
+    arc = Arc(
+        np.array([straight, radius]),
+        radius,
+        +1,
+        -math.pi / 2,
+        sweep,
+        straight,
+        straight + radius * sweep,
+    )
     return TangentArcPath([segment, arc])
 
 
@@ -80,14 +87,17 @@ def test_tip_jump_at_segment_to_arc_is_speed_squared_over_radius():
     # The sampled tip acceleration shows the same jump (normal component 0 → ṡ²/r).
     a_tip = motion.joint_accelerations[:, 2, 1]
     i = tip[0]["sample_interval"]
-    assert sampled_jump(times, a_tip, i, tip[0]["time_s"]) == pytest.approx(speed**2 / radius, rel=1e-4)
+    assert sampled_jump(times, a_tip, i, tip[0]["time_s"]) == pytest.approx(
+        speed**2 / radius, rel=1e-4
+    )
     # Behind the tip the link ahead meets the arc at its chord angle: for J1 the link J1–J2
     # lies on the circle (both on the arc) at asin(l/2r) from the tangent.
     (inner,) = [e for e in events if e["joint_point"] == 1]
     theta = math.asin(0.1 / (2 * radius))
     assert inner["link_ahead_angle_rad"] == pytest.approx(theta, rel=1e-9)
     assert inner["point_jump_m_per_s2"] == pytest.approx(
-        inner["joint_speed_m_per_s"] ** 2 / radius / math.cos(theta), rel=1e-8)
+        inner["joint_speed_m_per_s"] ** 2 / radius / math.cos(theta), rel=1e-8
+    )
     # Every joint angle behind a crossing jumps; the jumps agree with the sampled reference.
     i = inner["sample_interval"]
     for j in range(2):
@@ -102,9 +112,14 @@ def test_exact_jumps_follow_a_quintic_time_law_exactly():
     times = np.arange(0, T + 1e-9, 0.05)  # coarse on purpose
     u = times / T
     s0, ds = 0.1, 0.4
-    law = np.stack([s0 + ds * (10 * u**3 - 15 * u**4 + 6 * u**5),
-                    ds * 30 * u**2 * (1 - u) ** 2 / T,
-                    ds * 60 * u * (1 - u) * (1 - 2 * u) / T**2], axis=1)
+    law = np.stack(
+        [
+            s0 + ds * (10 * u**3 - 15 * u**4 + 6 * u**5),
+            ds * 30 * u**2 * (1 - u) ** 2 / T,
+            ds * 60 * u * (1 - u) * (1 - 2 * u) / T**2,
+        ],
+        axis=1,
+    )
     motion = follow_the_leader_rates(path, law[:, 0], law[:, 1], law[:, 2], lengths)
     events = exact_jumps(path, lengths, times, law, motion.solution.arc_lengths)
     tip = [e for e in events if e["joint_point"] == 1][0]
@@ -163,9 +178,9 @@ def test_horizontal_static_torques_closed_form():
 
 
 def test_inverse_dynamics_equals_the_simulated_computed_torque():
-    from diagrams import SCENARIO_DIR
-    from diagrams.snake_scenario import SnakeScenario
-    from diagrams.snake_tunnel import SimulateSnakeTunnel
+    from workbench.diagrams import SCENARIO_DIR
+    from workbench.diagrams.snake_scenario import SnakeScenario
+    from workbench.diagrams.snake_tunnel import SimulateSnakeTunnel
     from workbench.scenario_io import load_scenario
     from workbench.snake_metrics import inverse_dynamics_torques
 
@@ -174,7 +189,9 @@ def test_inverse_dynamics_equals_the_simulated_computed_torque():
     # one 2 ms period) is met by a 1 ms step with the torque held from its start, which leaves
     # a tracking transient the feedback then removes: there sim and ID differ by up to ~15 %
     # for ~50 ms (study snake-tunnel reports it), so the exact comparison is made before.
-    scenario = load_scenario(SnakeScenario, SCENARIO_DIR / "snake-tunnel-lab.yaml", {"duration": 2.0})
+    scenario = load_scenario(
+        SnakeScenario, SCENARIO_DIR / "snake-tunnel-lab.yaml", {"duration": 2.0}
+    )
     run, built = SimulateSnakeTunnel(scenario)
     plan = built.plan
     tau = inverse_dynamics_torques(built.station.control_plant, plan.q, plan.v, plan.a)

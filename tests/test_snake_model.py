@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from diagrams.snake_scenario import SnakeScenario
-from diagrams.snake_tunnel import MakeSnakeTunnelDiagram, PlanSnakePath, tip_positions
-from diagrams import SCENARIO_DIR
+from workbench.diagrams import SCENARIO_DIR
+from workbench.diagrams.snake_scenario import SnakeScenario
+from workbench.diagrams.snake_tunnel import MakeSnakeTunnelDiagram, PlanSnakePath, tip_positions
 from workbench.errors import WorkbenchInputError
 from workbench.kinematics.snake import forward_kinematics, forward_kinematics_planar
 from workbench.planning.tunnel import segment_segment_distance
@@ -25,9 +25,13 @@ def lab():
     return MakeSnakeTunnelDiagram(_scenario(duration=0.1))
 
 
-@pytest.mark.parametrize("name, links, length, mass", [
-    ("snake-tunnel-lab", 7, 0.1, 0.15), ("snake-tunnel-um", 17, 1.0, 1.5),
-])
+@pytest.mark.parametrize(
+    "name, links, length, mass",
+    [
+        ("snake-tunnel-lab", 7, 0.1, 0.15),
+        ("snake-tunnel-um", 17, 1.0, 1.5),
+    ],
+)
 def test_scenarios_are_the_dissertations_arms(name, links, length, mass):
     scenario = _scenario(name)
     assert scenario.arm.links == links
@@ -40,7 +44,9 @@ def test_model_matches_the_scenario(lab):
     n = 7
     assert plant.num_positions() == plant.num_velocities() == n + 3
     assert plant.num_actuators() == n + 3  # fully actuated: carriage x, y, ψ1, φ1 … φ7
-    assert snake.joint_names == ["carriage_x", "carriage_y", "psi1"] + [f"phi{k}" for k in range(1, 8)]
+    assert snake.joint_names == ["carriage_x", "carriage_y", "psi1"] + [
+        f"phi{k}" for k in range(1, 8)
+    ]
     assert [j.position_start() for j in snake.joints] == list(range(n + 3))
     assert [a.input_start() for a in snake.actuators] == list(range(n + 3))
     context = plant.CreateDefaultContext()
@@ -58,11 +64,13 @@ def test_plant_kinematics_is_31_33(lab):
     rng = np.random.default_rng(5)
     lengths = snake.link_lengths
     for _ in range(5):
-        q = np.concatenate([rng.uniform(-1, 1, 2), rng.uniform(-0.8, 0.8, 1), rng.uniform(-2, 2, 7)])
+        q = np.concatenate(
+            [rng.uniform(-1, 1, 2), rng.uniform(-0.8, 0.8, 1), rng.uniform(-2, 2, 7)]
+        )
         plant.SetPositions(context, q)
-        origins = np.array([
-            plant.EvalBodyPoseInWorld(context, link).translation() for link in snake.links
-        ])
+        origins = np.array(
+            [plant.EvalBodyPoseInWorld(context, link).translation() for link in snake.links]
+        )
         tip = plant.EvalBodyPoseInWorld(context, snake.links[-1]).multiply([lengths[-1], 0, 0])
         joints = np.vstack([origins, tip])
         # (31)–(33) with our axes: their u (z at ψ1 = 0) is our x, so px ↔ pz and the sign of
@@ -75,7 +83,9 @@ def test_plant_kinematics_is_31_33(lab):
     # ψ1 = 0: the arm lies in the tunnel plane z = 0, on the planar sums.
     q[2] = 0.0
     plant.SetPositions(context, q)
-    origins = np.array([plant.EvalBodyPoseInWorld(context, link).translation() for link in snake.links])
+    origins = np.array(
+        [plant.EvalBodyPoseInWorld(context, link).translation() for link in snake.links]
+    )
     planar = forward_kinematics_planar(q[3:], lengths, base=q[:2])[:-1]
     assert_allclose(origins, np.hstack([planar, np.zeros((7, 1))]), atol=1e-14)
 
@@ -144,10 +154,12 @@ def test_clearance_monitor_equals_centerline_distance(lab):
         plant.SetPositions(plant_context, q)
         measured = monitor.link_clearance.Eval(monitor_context)
         joints = forward_kinematics_planar(q[3:], plan.link_lengths, base=q[:2])
-        centerline = np.array([
-            min(segment_segment_distance(joints[k], joints[k + 1], a, b) for a, b in segments)
-            for k in range(7)
-        ])
+        centerline = np.array(
+            [
+                min(segment_segment_distance(joints[k], joints[k + 1], a, b) for a, b in segments)
+                for k in range(7)
+            ]
+        )
         separated = centerline > inflation  # penetration depth is another quantity
         expected = np.minimum(centerline - inflation, plan.tunnel_width)  # the monitor's range
         assert_allclose(measured[separated], expected[separated], atol=2e-4)
@@ -176,23 +188,26 @@ def test_clearance_monitor_sees_penetration(lab):
 # --- bad input ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("overrides, message", [
-    ({"arm.link_length": 0.0}, r"arm\.link_length = 0\.0: a length > 0 m"),
-    ({"arm.link_length": -0.1}, r"arm\.link_length = -0\.1"),
-    ({"arm.link_mass": 0.0}, r"arm\.link_mass = 0\.0: a mass > 0 kg"),
-    ({"arm.link_masses": [0.1, 0.2]}, r"arm\.link_masses = .*7 masses"),
-    ({"arm.link_lengths": [0.1] * 6 + [-0.1]}, r"arm\.link_lengths = -0\.1"),
-    ({"arm.link_radius": 0.05}, r"arm\.link_radius = 0\.05"),
-    ({"arm.links": 0}, r"arm\.links = 0"),
-    ({"path.radius": 0.05}, r"path\.radius = 0\.05: must exceed half the longest link"),
-    ({"gravity": "sideways"}, r"gravity = 'sideways': one of in_plane, normal, off"),
-    ({"drive.kind": "magic"}, r"drive\.kind = 'magic'"),
-    ({"drive.natural_frequency": 1000.0}, r"drive\.natural_frequency = 1000\.0"),
-    ({"drive.torque_limit": -1.0}, r"drive\.torque_limit = -1\.0"),
-    ({"time_step": 0.0}, r"time_step = 0\.0"),
-    ({"motion.traverse_time": 0.0}, r"motion\.traverse_time = 0\.0"),
-    ({"tunnel.wall_thickness": 0.0}, r"tunnel\.wall_thickness = 0\.0"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"arm.link_length": 0.0}, r"arm\.link_length = 0\.0: a length > 0 m"),
+        ({"arm.link_length": -0.1}, r"arm\.link_length = -0\.1"),
+        ({"arm.link_mass": 0.0}, r"arm\.link_mass = 0\.0: a mass > 0 kg"),
+        ({"arm.link_masses": [0.1, 0.2]}, r"arm\.link_masses = .*7 masses"),
+        ({"arm.link_lengths": [0.1] * 6 + [-0.1]}, r"arm\.link_lengths = -0\.1"),
+        ({"arm.link_radius": 0.05}, r"arm\.link_radius = 0\.05"),
+        ({"arm.links": 0}, r"arm\.links = 0"),
+        ({"path.radius": 0.05}, r"path\.radius = 0\.05: must exceed half the longest link"),
+        ({"gravity": "sideways"}, r"gravity = 'sideways': one of in_plane, normal, off"),
+        ({"drive.kind": "magic"}, r"drive\.kind = 'magic'"),
+        ({"drive.natural_frequency": 1000.0}, r"drive\.natural_frequency = 1000\.0"),
+        ({"drive.torque_limit": -1.0}, r"drive\.torque_limit = -1\.0"),
+        ({"time_step": 0.0}, r"time_step = 0\.0"),
+        ({"motion.traverse_time": 0.0}, r"motion\.traverse_time = 0\.0"),
+        ({"tunnel.wall_thickness": 0.0}, r"tunnel\.wall_thickness = 0\.0"),
+    ],
+)
 def test_bad_scenario_values_are_named(overrides, message):
     with pytest.raises(WorkbenchInputError, match=message):
         _scenario(**overrides)
@@ -216,13 +231,13 @@ def test_a_radius_above_the_width_is_rejected():
         PlanSnakePath(_scenario(**{"path.radius": 0.085, "path.fold": False}))
 
 
-@pytest.mark.parametrize("overrides", [{"arm.link_radius": 0.03},
-                                       {"tunnel.wall_thickness": 0.1}])
+@pytest.mark.parametrize("overrides", [{"arm.link_radius": 0.03}, {"tunnel.wall_thickness": 0.1}])
 def test_links_or_walls_too_thick_for_the_planned_clearance_are_rejected(overrides):
     # Planned centre-line clearance at r = 0.057 m is 23 mm; ρ + w/2 of 31 mm / 58 mm would
     # start the capsules inside the fins.
-    with pytest.raises(WorkbenchInputError,
-                       match=r"arm\.link_radius \+ tunnel\.wall_thickness/2 = .*centre-line"):
+    with pytest.raises(
+        WorkbenchInputError, match=r"arm\.link_radius \+ tunnel\.wall_thickness/2 = .*centre-line"
+    ):
         PlanSnakePath(_scenario(**overrides))
 
 

@@ -134,8 +134,12 @@ def test_rates_for_17_links_stay_on_the_path():
     motion = follow_the_leader_rates(path, s, 1.0, 0.0, lengths)
     # Every joint's velocity is tangent to the path with |ṗ_k| = ṡ_k and ṡ_k ≤ ṡ_tip·(1 + …):
     t = path.tangent(motion.solution.arc_lengths)
-    assert_allclose(np.linalg.norm(motion.joint_velocities, axis=-1), np.abs(motion.s_dot), rtol=1e-12)
-    assert_allclose(np.einsum("...i,...i->...", motion.joint_velocities, t), motion.s_dot, rtol=1e-12)
+    assert_allclose(
+        np.linalg.norm(motion.joint_velocities, axis=-1), np.abs(motion.s_dot), rtol=1e-12
+    )
+    assert_allclose(
+        np.einsum("...i,...i->...", motion.joint_velocities, t), motion.s_dot, rtol=1e-12
+    )
     # Rigid links: ḋ ⟂ d for every link.
     d = np.diff(motion.solution.joint_positions, axis=1)
     d_dot = np.diff(motion.joint_velocities, axis=1)

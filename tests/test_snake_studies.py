@@ -11,7 +11,7 @@ from workbench.snake_metrics import KGF, horizontal_static_torques
 
 @pytest.fixture(scope="module")
 def tunnel_quick(tmp_path_factory):
-    from studies import snake_tunnel
+    from workbench.studies import snake_tunnel
 
     out = tmp_path_factory.mktemp("studies") / snake_tunnel.NAME
     return out, snake_tunnel.run(out, quick=True, executor="serial")
@@ -23,8 +23,14 @@ def test_snake_tunnel_quick_writes_its_files(tunnel_quick):
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk["runs"].keys() == summary["runs"].keys()
     for run_id, r in summary["runs"].items():
-        for plot in ("keyframes", "joint_angles", "joint_velocities", "joint_accelerations",
-                     "joint_torques", "clearance"):
+        for plot in (
+            "keyframes",
+            "joint_angles",
+            "joint_velocities",
+            "joint_accelerations",
+            "joint_torques",
+            "clearance",
+        ):
             assert (out / f"{run_id}_{plot}.png").stat().st_size > 10_000
         with open(out / r["timeseries"]) as f:
             header = next(csv.reader(f))
@@ -66,7 +72,7 @@ def test_snake_tunnel_quick_numbers(tunnel_quick):
 
 
 def test_snake_tunnel_claims_carry_the_numbers(tunnel_quick):
-    from studies import snake_tunnel
+    from workbench.studies import snake_tunnel
 
     _, summary = tunnel_quick
     c7, c8, c9 = snake_tunnel.claims(summary)
@@ -81,13 +87,17 @@ def test_snake_tunnel_claims_carry_the_numbers(tunnel_quick):
 
 
 def test_snake_links_quick(tmp_path, tunnel_quick):
-    from studies import snake_links
+    from workbench.studies import snake_links
 
     out = tmp_path / snake_links.NAME
     summary = snake_links.run(out, quick=True, executor="serial")
     assert summary["counts"]["ok"] == summary["counts"]["cases"] == 9
-    for plot in ("peak_torque_vs_links", "peak_torque_vs_radius", "clearance_vs_radius",
-                 "peak_torque_heatmap"):
+    for plot in (
+        "peak_torque_vs_links",
+        "peak_torque_vs_radius",
+        "clearance_vs_radius",
+        "peak_torque_heatmap",
+    ):
         assert (out / f"{plot}.png").stat().st_size > 10_000
     with open(out / "cases.csv") as f:
         rows = list(csv.DictReader(f))

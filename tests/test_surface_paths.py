@@ -239,7 +239,11 @@ def test_segments_through_seven_knots_over_pi_sag_between_every_pair():
     # passes the wrist singularity with this base). Immersion h at the knots, h + x1 mid-chord.
     h, phi = 0.005, math.pi / 6
     config = SurfacePathConfig(
-        knots=7, depth=h, arc_angle=math.pi, arc_tilt=math.pi / 4, interpolation="segments",
+        knots=7,
+        depth=h,
+        arc_angle=math.pi,
+        arc_tilt=math.pi / 4,
+        interpolation="segments",
         sample_period=0.002,
     )
     plan = PlanSurfacePath(SPHERE, config, TOOL, X_WB)

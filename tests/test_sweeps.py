@@ -51,15 +51,22 @@ def test_grid_is_the_cartesian_product_last_name_fastest():
     cases = space.cases()
     assert len(space) == len(cases) == 6
     assert [(c.params["a"], c.params["b"]) for c in cases] == [
-        (1, "x"), (1, "y"), (1, "z"), (2, "x"), (2, "y"), (2, "z")]
+        (1, "x"),
+        (1, "y"),
+        (1, "z"),
+        (2, "x"),
+        (2, "y"),
+        (2, "z"),
+    ]
     assert [c.index for c in cases] == list(range(6))
     assert [c.id for c in cases] == [f"case_{i:04d}" for i in range(6)]
     assert Grid(a=list(range(12345))).cases()[-1].id == "case_12344"
 
 
 def test_case_list_keeps_order_and_given_ids():
-    space = CaseList([{"k": 3.0, "v": np.array([1.0, 2.0])}, {"k": 1.0, "v": np.zeros(2)}],
-                     ids=["stiff", "soft"])
+    space = CaseList(
+        [{"k": 3.0, "v": np.array([1.0, 2.0])}, {"k": 1.0, "v": np.zeros(2)}], ids=["stiff", "soft"]
+    )
     cases = space.cases()
     assert [c.params["k"] for c in cases] == [3.0, 1.0]
     assert [c.id for c in cases] == ["stiff", "soft"]
@@ -67,8 +74,14 @@ def test_case_list_keeps_order_and_given_ids():
 
 def test_random_samples_repeat_with_the_seed_and_respect_ranges():
     def draw(n, seed):
-        return RandomSamples(n, seed=seed, k=LogUniform(1e-2, 1e2), f=Uniform(2.0, 4.0),
-                             m=IntUniform(1, 3), shape=Choice(["ball", "flat"])).cases()
+        return RandomSamples(
+            n,
+            seed=seed,
+            k=LogUniform(1e-2, 1e2),
+            f=Uniform(2.0, 4.0),
+            m=IntUniform(1, 3),
+            shape=Choice(["ball", "flat"]),
+        ).cases()
 
     a, b, c = draw(2000, 7), draw(2000, 7), draw(2000, 8)
     assert [x.params for x in a] == [x.params for x in b]
@@ -101,64 +114,85 @@ def _nested(params):
     return {}
 
 
-@pytest.mark.parametrize("make, fragment", [
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), executor="threads"),
-     "executor = 'threads'"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), executor="process:0"),
-     "executor = 'process:0'"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), workers=0), "workers = 0"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), dask="local:0"),
-     "dask = 'local:0'"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), dask="http://h:1"),
-     "dask = 'http://h:1'"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), executor="serial",
-                       dask="local:2"), "executor = 'serial'"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), max_tasks_per_child=0),
-     "max_tasks_per_child = 0"),
-    (lambda: run_sweep(cases_module.closed_form, []), "space = []"),
-    (lambda: CaseList([]), "cases = []"),
-    (lambda: Grid(x=[]), "x = []"),
-    (lambda: Grid(x=3.0), "x = 3.0"),
-    (lambda: RandomSamples(0, seed=1, x=Uniform(0, 1)), "n = 0"),
-    (lambda: RandomSamples(3, seed=1, x=LogUniform(0, 1)), "x = LogUniform"),
-    (lambda: run_sweep(lambda p: {}, Grid(x=[1])), "fn = <function"),
-    (lambda: run_sweep(_make_closure(), Grid(x=[1])), "fn = <function"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), fixed={"y": 2}), "y = 2"),
-    (lambda: Grid(x=[1]) * Grid(x=[2]), "x = 'in both spaces'"),
-    (lambda: Grid(status=[1]), "parameter name = 'status'"),
-    (lambda: Grid(x=[object()]), "x = <object"),
-    (lambda: CaseList([{"a": 1}, {"b": 2}]), "cases[1] = ['b']"),
-    # Empty or malformed spaces.
-    (lambda: Grid(), "Grid = {}"),
-    (lambda: Grid([1, 2]), "Grid = [1, 2]"),
-    (lambda: Grid({"x": [1]}, x=[2]), "x = [2]"),
-    (lambda: Grid(x={"a": 1}), "x = {'a': 1}"),
-    (lambda: Grid(x={1, 2}), "x = {1, 2}"),  # a set has no repeatable order
-    (lambda: Grid(x=np.array(3.0)), "x = array(3.)"),
-    (lambda: Grid(**{"1x": [1]}), "parameter name = '1x'"),
-    (lambda: CaseList([{}]), "cases[0] = {}"),
-    (lambda: CaseList([1, 2]), "cases[0] = 1"),
-    (lambda: CaseList({"x": [1]}), "cases = {'x': [1]}"),
-    (lambda: CaseList([{"x": 1}], ids=["a", "b"]), "ids = ['a', 'b']"),
-    (lambda: CaseList([{"x": 1}, {"x": 2}], ids=["a", "a"]), "ids = ['a', 'a']"),
-    (lambda: CaseList([{"x": 1}], ids=["a b"]), "ids = 'a b'"),
-    (lambda: RandomSamples(3, seed=1), "ranges = {}"),
-    (lambda: RandomSamples(3, seed=-1, x=Uniform(0, 1)), "seed = -1"),
-    (lambda: RandomSamples(3, seed=1, x=Uniform(2, 1)), "x = Uniform(low=2, high=1)"),
-    (lambda: RandomSamples(3, seed=1, x=Uniform("a", 1)), "x = Uniform(low='a', high=1)"),
-    (lambda: RandomSamples(3, seed=1, x=Uniform(math.nan, 1)), "x = Uniform(low=nan"),
-    (lambda: RandomSamples(3, seed=1, x=IntUniform(0.5, 3)), "x = IntUniform(low=0.5"),
-    (lambda: RandomSamples(3, seed=1, x=Choice([])), "x = Choice(values=())"),
-    (lambda: RandomSamples(3, seed=1, x=[1, 2]), "x = [1, 2]"),
-    (lambda: Grid(x=[1]) * [{"y": 1}], "space = [{'y': 1}]"),
-    (lambda: run_sweep(cases_module.closed_form, {"x": [1]}), "space = {'x': [1]}"),
-    (lambda: run_sweep(cases_module.closed_form, "x"), "space = 'x'"),
-    (lambda: run_sweep(cases_module.closed_form, _NoCases()), "space = <"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), fixed=[("z", 1)]),
-     "fixed = [('z', 1)]"),
-    (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), fixed={"index": 1}),
-     "parameter name = 'index'"),
-])
+@pytest.mark.parametrize(
+    "make, fragment",
+    [
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), executor="threads"),
+            "executor = 'threads'",
+        ),
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), executor="process:0"),
+            "executor = 'process:0'",
+        ),
+        (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), workers=0), "workers = 0"),
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), dask="local:0"),
+            "dask = 'local:0'",
+        ),
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), dask="http://h:1"),
+            "dask = 'http://h:1'",
+        ),
+        (
+            lambda: run_sweep(
+                cases_module.closed_form, Grid(x=[1], y=[1]), executor="serial", dask="local:2"
+            ),
+            "executor = 'serial'",
+        ),
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), max_tasks_per_child=0),
+            "max_tasks_per_child = 0",
+        ),
+        (lambda: run_sweep(cases_module.closed_form, []), "space = []"),
+        (lambda: CaseList([]), "cases = []"),
+        (lambda: Grid(x=[]), "x = []"),
+        (lambda: Grid(x=3.0), "x = 3.0"),
+        (lambda: RandomSamples(0, seed=1, x=Uniform(0, 1)), "n = 0"),
+        (lambda: RandomSamples(3, seed=1, x=LogUniform(0, 1)), "x = LogUniform"),
+        (lambda: run_sweep(lambda p: {}, Grid(x=[1])), "fn = <function"),
+        (lambda: run_sweep(_make_closure(), Grid(x=[1])), "fn = <function"),
+        (lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), fixed={"y": 2}), "y = 2"),
+        (lambda: Grid(x=[1]) * Grid(x=[2]), "x = 'in both spaces'"),
+        (lambda: Grid(status=[1]), "parameter name = 'status'"),
+        (lambda: Grid(x=[object()]), "x = <object"),
+        (lambda: CaseList([{"a": 1}, {"b": 2}]), "cases[1] = ['b']"),
+        # Empty or malformed spaces.
+        (lambda: Grid(), "Grid = {}"),
+        (lambda: Grid([1, 2]), "Grid = [1, 2]"),
+        (lambda: Grid({"x": [1]}, x=[2]), "x = [2]"),
+        (lambda: Grid(x={"a": 1}), "x = {'a': 1}"),
+        (lambda: Grid(x={1, 2}), "x = {1, 2}"),  # a set has no repeatable order
+        (lambda: Grid(x=np.array(3.0)), "x = array(3.)"),
+        (lambda: Grid(**{"1x": [1]}), "parameter name = '1x'"),
+        (lambda: CaseList([{}]), "cases[0] = {}"),
+        (lambda: CaseList([1, 2]), "cases[0] = 1"),
+        (lambda: CaseList({"x": [1]}), "cases = {'x': [1]}"),
+        (lambda: CaseList([{"x": 1}], ids=["a", "b"]), "ids = ['a', 'b']"),
+        (lambda: CaseList([{"x": 1}, {"x": 2}], ids=["a", "a"]), "ids = ['a', 'a']"),
+        (lambda: CaseList([{"x": 1}], ids=["a b"]), "ids = 'a b'"),
+        (lambda: RandomSamples(3, seed=1), "ranges = {}"),
+        (lambda: RandomSamples(3, seed=-1, x=Uniform(0, 1)), "seed = -1"),
+        (lambda: RandomSamples(3, seed=1, x=Uniform(2, 1)), "x = Uniform(low=2, high=1)"),
+        (lambda: RandomSamples(3, seed=1, x=Uniform("a", 1)), "x = Uniform(low='a', high=1)"),
+        (lambda: RandomSamples(3, seed=1, x=Uniform(math.nan, 1)), "x = Uniform(low=nan"),
+        (lambda: RandomSamples(3, seed=1, x=IntUniform(0.5, 3)), "x = IntUniform(low=0.5"),
+        (lambda: RandomSamples(3, seed=1, x=Choice([])), "x = Choice(values=())"),
+        (lambda: RandomSamples(3, seed=1, x=[1, 2]), "x = [1, 2]"),
+        (lambda: Grid(x=[1]) * [{"y": 1}], "space = [{'y': 1}]"),
+        (lambda: run_sweep(cases_module.closed_form, {"x": [1]}), "space = {'x': [1]}"),
+        (lambda: run_sweep(cases_module.closed_form, "x"), "space = 'x'"),
+        (lambda: run_sweep(cases_module.closed_form, _NoCases()), "space = <"),
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), fixed=[("z", 1)]),
+            "fixed = [('z', 1)]",
+        ),
+        (
+            lambda: run_sweep(cases_module.closed_form, Grid(x=[1], y=[1]), fixed={"index": 1}),
+            "parameter name = 'index'",
+        ),
+    ],
+)
 def test_bad_input_names_parameter_value_and_what_is_allowed(make, fragment):
     with pytest.raises(WorkbenchInputError) as err:
         make()
@@ -211,14 +245,18 @@ def test_unreachable_dask_address_fails_within_10_s_naming_it(listener):
 def test_scheduler_address_runs_cases_and_a_worker_address_is_refused():
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
-                      dashboard_address=None) as cluster:
+    with LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, protocol="tcp", dashboard_address=None
+    ) as cluster:
         worker = next(iter(cluster.scheduler_info["workers"]))
-        with pytest.raises(WorkbenchInputError,
-                           match=f"dask = '{worker}': a Dask scheduler's address; a Dask Worker"):
+        with pytest.raises(
+            WorkbenchInputError,
+            match=f"dask = '{worker}': a Dask scheduler's address; a Dask Worker",
+        ):
             run_sweep(cases_module.closed_form, Grid(x=[1.0], y=[1.0]), dask=worker)
-        result = run_sweep(cases_module.closed_form, Grid(x=[2.0, 3.0], y=[-1.0]),
-                           dask=cluster.scheduler_address)
+        result = run_sweep(
+            cases_module.closed_form, Grid(x=[2.0, 3.0], y=[-1.0]), dask=cluster.scheduler_address
+        )
     np.testing.assert_array_equal(result.metric("f"), [4.0 - 3.0, 9.0 - 3.0])
     np.testing.assert_array_equal(result.metric("g"), [-math.sin(2.0), -math.sin(3.0)])
 
@@ -229,8 +267,9 @@ def test_scheduler_address_runs_cases_and_a_worker_address_is_refused():
 @pytest.fixture(scope="module")
 def serial_closed_form(tmp_path_factory):
     out = tmp_path_factory.mktemp("serial")
-    result = run_sweep(cases_module.closed_form, Grid(x=[0.0, 0.5, 2.0], y=[1.0, -3.0]), out,
-                       executor="serial")
+    result = run_sweep(
+        cases_module.closed_form, Grid(x=[0.0, 0.5, 2.0], y=[1.0, -3.0]), out, executor="serial"
+    )
     return out, result
 
 
@@ -244,16 +283,16 @@ def test_closed_form_metrics_and_series(serial_closed_form):
     assert list(rows[0]) == ["index", "id", "x", "y", "f", "g", "status", "error", "wall_time_s"]
     assert [float(r["f"]) for r in rows] == list(result.metric("f"))  # round-trip floats
     series = _rows(out / "series" / "case_0003.csv")  # x = 0.5, y = -3
-    np.testing.assert_allclose([float(r["s"]) for r in series],
-                               0.5 * np.linspace(0, 1, 5) - 3.0, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        [float(r["s"]) for r in series], 0.5 * np.linspace(0, 1, 5) - 3.0, rtol=0, atol=1e-15
+    )
     assert not (out / "errors.txt").exists()
 
 
 @pytest.mark.parametrize("kwargs", EXECUTORS[1:])
 def test_pool_and_dask_write_the_same_cases_csv_as_serial(serial_closed_form, tmp_path, kwargs):
     out, _ = serial_closed_form
-    run_sweep(cases_module.closed_form, Grid(x=[0.0, 0.5, 2.0], y=[1.0, -3.0]), tmp_path,
-              **kwargs)
+    run_sweep(cases_module.closed_form, Grid(x=[0.0, 0.5, 2.0], y=[1.0, -3.0]), tmp_path, **kwargs)
     assert _without_time(_rows(tmp_path / "cases.csv")) == _without_time(_rows(out / "cases.csv"))
     for i in range(6):
         name = f"series/case_{i:04d}.csv"
@@ -262,17 +301,26 @@ def test_pool_and_dask_write_the_same_cases_csv_as_serial(serial_closed_form, tm
 
 def test_drake_pendulum_built_in_workers_matches_serial_and_small_angle_law():
     space = Grid(theta0=[0.01], length=[1.0, 0.25], duration=[0.1])
-    results = {name: run_sweep(cases_module.pendulum, space, **kw)
-               for name, kw in [("serial", {"executor": "serial"}),
-                                ("process", {"executor": "process:2"}),
-                                ("dask", {"dask": "local:2"})]}
+    results = {
+        name: run_sweep(cases_module.pendulum, space, **kw)
+        for name, kw in [
+            ("serial", {"executor": "serial"}),
+            ("process", {"executor": "process:2"}),
+            ("dask", {"dask": "local:2"}),
+        ]
+    }
     serial = results["serial"].metric("theta_final")
     for name in ("process", "dask"):
         np.testing.assert_array_equal(results[name].metric("theta_final"), serial, err_msg=name)
     # Independent reference: θ'' = −(g/L)·sin θ integrated by scipy (g = Drake's 9.81 m/s²).
     for length, theta in zip([1.0, 0.25], serial):
-        ref = solve_ivp(lambda t, s: [s[1], -9.81 / length * np.sin(s[0])], (0.0, 0.1),
-                        [0.01, 0.0], rtol=1e-12, atol=1e-14).y[0, -1]
+        ref = solve_ivp(
+            lambda t, s, length=length: [s[1], -9.81 / length * np.sin(s[0])],
+            (0.0, 0.1),
+            [0.01, 0.0],
+            rtol=1e-12,
+            atol=1e-14,
+        ).y[0, -1]
         assert theta == pytest.approx(ref, rel=1e-7)
         # ...and the small-angle law θ0·cos(√(g/L)·T) is within its O(θ0²) error.
         assert theta == pytest.approx(0.01 * np.cos(np.sqrt(9.81 / length) * 0.1), rel=1e-5)
@@ -303,8 +351,9 @@ def test_errors_and_divergence_are_recorded_while_others_finish(tmp_path, kwargs
 
 def test_declared_order_kept_when_completion_order_differs(tmp_path):
     space = CaseList([{"k": k, "delay": d} for k, d in [(0, 0.6), (1, 0.0), (2, 0.3), (3, 0.0)]])
-    completion = [raw["index"] for raw in ProcessExecutor(2).run(cases_module.sleeper,
-                                                                   space.cases())]
+    completion = [
+        raw["index"] for raw in ProcessExecutor(2).run(cases_module.sleeper, space.cases())
+    ]
     assert completion != sorted(completion)
     result = run_sweep(cases_module.sleeper, space, tmp_path, executor="process:2")
     assert [r.index for r in result] == [0, 1, 2, 3]
@@ -314,12 +363,14 @@ def test_declared_order_kept_when_completion_order_differs(tmp_path):
 
 @pytest.mark.parametrize("kwargs", [EXECUTORS[1], EXECUTORS[2]])
 def test_workers_are_recycled_after_max_tasks_per_child(kwargs):
-    recycled = run_sweep(cases_module.worker_pid, Grid(k=list(range(8))),
-                         max_tasks_per_child=2, **kwargs)
+    recycled = run_sweep(
+        cases_module.worker_pid, Grid(k=list(range(8))), max_tasks_per_child=2, **kwargs
+    )
     per_pid = Counter(recycled.metric("pid").astype(int))
     assert max(per_pid.values()) <= 2 and len(per_pid) >= 4
-    kept = run_sweep(cases_module.worker_pid, Grid(k=list(range(8))),
-                     max_tasks_per_child=None, **kwargs)
+    kept = run_sweep(
+        cases_module.worker_pid, Grid(k=list(range(8))), max_tasks_per_child=None, **kwargs
+    )
     assert len(set(kept.metric("pid").astype(int))) <= 2
 
 
@@ -327,21 +378,28 @@ def test_workers_are_recycled_after_max_tasks_per_child(kwargs):
 
 
 def test_fixed_parameters_reach_every_case_and_the_table(tmp_path):
-    result = run_sweep(cases_module.closed_form, Grid(x=[1.0, 2.0]), tmp_path,
-                       executor="serial", fixed={"y": 0.5})
+    result = run_sweep(
+        cases_module.closed_form, Grid(x=[1.0, 2.0]), tmp_path, executor="serial", fixed={"y": 0.5}
+    )
     np.testing.assert_array_equal(result.metric("f"), [2.5, 5.5])
     assert [r["y"] for r in _rows(tmp_path / "cases.csv")] == ["0.5", "0.5"]
 
 
 def test_metric_named_like_a_parameter_fails_that_case_only():
-    result = run_sweep(cases_module.sleeper, Grid(k=[1.0]), executor="serial",
-                       fixed={"delay": 0.0, "k2": 7})
+    result = run_sweep(
+        cases_module.sleeper, Grid(k=[1.0]), executor="serial", fixed={"delay": 0.0, "k2": 7}
+    )
     assert result.status == ["error"] and "collide" in result[0].error
 
 
 def test_accessors_reject_unknown_names_and_progress_goes_to_stderr(capsys):
-    result = run_sweep(cases_module.closed_form, Grid(x=[1.0], y=[2.0]), executor="serial",
-                       progress=True, label="demo sweep")
+    result = run_sweep(
+        cases_module.closed_form,
+        Grid(x=[1.0], y=[2.0]),
+        executor="serial",
+        progress=True,
+        label="demo sweep",
+    )
     assert "demo sweep" in capsys.readouterr().err
     with pytest.raises(WorkbenchInputError, match="metric = 'nope'"):
         result.metric("nope")

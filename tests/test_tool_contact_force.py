@@ -50,8 +50,10 @@ def _settle(
     tool = plant.AddRigidBody("tool", SpatialInertia.SolidSphereWithMass(MASS, TOOL_RADIUS))
     parent, joints = plant.world_frame(), []
     for i, axis in enumerate(np.eye(3)):
-        body = tool if i == 2 else plant.AddRigidBody(
-            f"slider{i}", SpatialInertia.SolidSphereWithMass(0.1, 0.01)
+        body = (
+            tool
+            if i == 2
+            else plant.AddRigidBody(f"slider{i}", SpatialInertia.SolidSphereWithMass(0.1, 0.01))
         )
         joint = PrismaticJoint(f"slide_{'xyz'[i]}", parent, body.body_frame(), axis)
         joints.append(plant.AddJoint(joint))
@@ -214,9 +216,7 @@ def test_tissue_over_bone_adds_both_contacts():
     assert_allclose(F, [0.0, 0.0, MASS * G], rtol=0, atol=1e-4 * MASS * G)
     assert_allclose(run["output"][4], MASS * G, rtol=1e-4)
     assert run["output"][5] < 1e-4 * MASS * G
-    single = [
-        run["results"].point_pair_contact_info(i).contact_force()[2] for i in range(2)
-    ]
+    single = [run["results"].point_pair_contact_info(i).contact_force()[2] for i in range(2)]
     assert min(abs(f) for f in single) > 0.1 * MASS * G  # both really carry load
 
 
@@ -224,7 +224,11 @@ def test_tissue_over_bone_adds_both_contacts():
 def test_output_is_zero_without_contact(model):
     # 1 cm above the top, no gravity: the tool never touches the tissue.
     run = _settle(
-        ContactConfig(model=model), tool_first=True, alpha=0.0, depth=-0.01, duration=0.01,
+        ContactConfig(model=model),
+        tool_first=True,
+        alpha=0.0,
+        depth=-0.01,
+        duration=0.01,
         gravity=0.0,
     )
     results = run["results"]

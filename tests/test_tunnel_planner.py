@@ -177,9 +177,7 @@ def _lists(points) -> list[list[float]]:
 
 
 def _appendix2_with(**changes) -> TunnelConfig:
-    base = TunnelConfig(
-        wall_a=_lists(WALL_A), wall_b=_lists(WALL_B), corners=_lists(CORNERS)
-    )
+    base = TunnelConfig(wall_a=_lists(WALL_A), wall_b=_lists(WALL_B), corners=_lists(CORNERS))
     return dataclasses.replace(base, **changes)
 
 
@@ -246,8 +244,15 @@ def test_piece_segment_distance_against_dense_sampling():
     rng = np.random.default_rng(7)
     for _ in range(200):
         sense = int(rng.choice([-1, 1]))
-        arc = Arc(rng.uniform(-1, 1, 2), rng.uniform(0.2, 1), sense, rng.uniform(-4, 4),
-                  rng.uniform(0.1, 6.2), 0.0, 1.0)
+        arc = Arc(
+            rng.uniform(-1, 1, 2),
+            rng.uniform(0.2, 1),
+            sense,
+            rng.uniform(-4, 4),
+            rng.uniform(0.1, 6.2),
+            0.0,
+            1.0,
+        )
         a, b = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2)
         u = np.linspace(0, arc.sweep, 20001)
         theta = arc.angle0 + sense * u

@@ -1,7 +1,46 @@
 """Model-based design workbench for manipulators in constrained spaces (on Drake).
 
-References of the form "eq. (N)", "Table N" and "C#" point to the dissertation digest
-`shared/spec/DISSERTATION.md` (Orlov, 2013).
+References of the form "eq. (N)", "Table N" and "C#" point to I. A. Orlov's 2013
+dissertation; `docs/` lists the equations, tables and claims the code cites.
+
+The installed distribution holds this one package: the chapters' Diagrams, the studies and
+the model files are its subpackages `workbench.diagrams`, `workbench.studies` and
+`workbench.models`. The repository keeps them in folders of their own at the top
+(`diagrams/`, `studies/`, `sdf/`); pyproject.toml maps them into the wheel, and in a source
+checkout the finder below gives them the same names.
 """
 
-__version__ = "0.1.0"
+import importlib.abc
+import importlib.util
+import sys
+from pathlib import Path
+
+__version__ = "0.2.0"
+
+_CHECKOUT = Path(__file__).resolve().parent.parent
+_BESIDE = {
+    "workbench.diagrams": "diagrams",
+    "workbench.studies": "studies",
+    "workbench.models": "sdf",
+}
+
+
+class _CheckoutFinder(importlib.abc.MetaPathFinder):
+    """Finds `workbench.diagrams`, `.studies` and `.models` in the checkout's top folders."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        folder = _BESIDE.get(fullname)
+        if folder is None:
+            return None
+        init = _CHECKOUT / folder / "__init__.py"
+        if not init.is_file():
+            return None
+        return importlib.util.spec_from_file_location(
+            fullname, init, submodule_search_locations=[str(init.parent)]
+        )
+
+
+# An installed wheel has the subpackages inside this folder; only a checkout needs the finder.
+if not (Path(__file__).parent / "diagrams").is_dir() and (_CHECKOUT / "diagrams").is_dir():
+    if not any(isinstance(f, _CheckoutFinder) for f in sys.meta_path):
+        sys.meta_path.append(_CheckoutFinder())

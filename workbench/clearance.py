@@ -54,13 +54,19 @@ class ClearanceMonitor(LeafSystem):
         self._walls = set(wall_geometries)
         self._n = len(link_geometries)
         self._max_distance = float(max_distance)
-        self._query = self.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
+        self._query = self.DeclareAbstractInputPort(
+            "query_object", AbstractValue.Make(QueryObject())
+        )
         self.clearance = self.DeclareVectorOutputPort(
-            "clearance", 1, self._CalcClearance,
+            "clearance",
+            1,
+            self._CalcClearance,
             prerequisites_of_calc={self._query.ticket()},
         )
         self.link_clearance = self.DeclareVectorOutputPort(
-            "link_clearance", self._n, self._CalcLinkClearance,
+            "link_clearance",
+            self._n,
+            self._CalcLinkClearance,
             prerequisites_of_calc={self._query.ticket()},
         )
 
@@ -128,14 +134,19 @@ class ContactForceMonitor(LeafSystem):
             period_sec=period, offset_sec=0.0, update=self._Update
         )
         self.contact_force = self.DeclareVectorOutputPort(
-            "contact_force", 1,
+            "contact_force",
+            1,
             lambda context, output: output.SetAtIndex(
-                0, largest_contact_force(self._results.Eval(context))),
+                0, largest_contact_force(self._results.Eval(context))
+            ),
             prerequisites_of_calc={self._results.ticket()},
         )
         self.max_contact_force = self.DeclareVectorOutputPort(
-            "max_contact_force", 1,
-            lambda context, output: output.SetFromVector(context.get_discrete_state(self._max).value()),
+            "max_contact_force",
+            1,
+            lambda context, output: output.SetFromVector(
+                context.get_discrete_state(self._max).value()
+            ),
             prerequisites_of_calc={self.discrete_state_ticket(self._max)},
         )
 
@@ -172,6 +183,11 @@ def centerline_clearance(joints: np.ndarray, walls: list[np.ndarray]) -> np.ndar
         _cross(b - a, p - a) * _cross(b - a, q - a) < 0
     )
     nearest = np.minimum.reduce(
-        [_point_segment(p, a, b), _point_segment(q, a, b), _point_segment(a, p, q), _point_segment(b, p, q)]
+        [
+            _point_segment(p, a, b),
+            _point_segment(q, a, b),
+            _point_segment(a, p, q),
+            _point_segment(b, p, q),
+        ]
     )
     return np.where(crossing, 0.0, nearest).min(axis=(1, 2))

@@ -2,7 +2,7 @@
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the parameter, its value and
 what is allowed), 1 a failed run. This module is the top of the import graph: it is the one
-place in `workbench` that reaches up to `diagrams` and `studies`.
+place in `workbench` that reaches up to `workbench.diagrams` and `workbench.studies`.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from workbench import __version__
 from workbench.errors import WorkbenchInputError, bad_value
 
 DEFAULT_REPORTS = Path("reports")
@@ -39,9 +40,12 @@ def _parser() -> argparse.ArgumentParser:
         prog="workbench",
         description="Model-based design workbench for manipulators in constrained spaces (Drake).",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("list", help="list scenarios and studies", description="List scenarios and studies.")
+    p = sub.add_parser(
+        "list", help="list scenarios and studies", description="List scenarios and studies."
+    )
     p.set_defaults(func=_cmd_list)
 
     p = sub.add_parser("run", help="simulate one scenario", description="Simulate one scenario.")
@@ -56,7 +60,9 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("study", help="run a study", description="Run a study into a report folder.")
     p.add_argument("name", help="study name (see `workbench list`)")
     p.add_argument("--quick", action="store_true", help="a shortened version (smoke test)")
-    p.add_argument("--out", type=Path, default=DEFAULT_REPORTS, help="reports folder (default: reports)")
+    p.add_argument(
+        "--out", type=Path, default=DEFAULT_REPORTS, help="reports folder (default: reports)"
+    )
     _add_set(p)
     _add_executor(p)
     p.set_defaults(func=_cmd_study)
@@ -67,14 +73,22 @@ def _parser() -> argparse.ArgumentParser:
         description="Run every registered study and write REPORT.md with claims C1-C9.",
     )
     p.add_argument("--quick", action="store_true", help="shortened studies")
-    p.add_argument("--out", type=Path, default=DEFAULT_REPORTS, help="reports folder (default: reports)")
-    p.add_argument("--report-only", action="store_true",
-                   help="rewrite REPORT.md from the studies' summary.json files, running nothing")
+    p.add_argument(
+        "--out", type=Path, default=DEFAULT_REPORTS, help="reports folder (default: reports)"
+    )
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="rewrite REPORT.md from the studies' summary.json files, running nothing",
+    )
     _add_executor(p)
     p.set_defaults(func=_cmd_reproduce)
 
-    p = sub.add_parser("diagram", help="write a scenario's Diagram as Graphviz",
-                       description="Write a scenario's Diagram as Graphviz (.dot, or .svg via dot).")
+    p = sub.add_parser(
+        "diagram",
+        help="write a scenario's Diagram as Graphviz",
+        description="Write a scenario's Diagram as Graphviz (.dot, or .svg via dot).",
+    )
     p.add_argument("scenario")
     p.add_argument("--out", type=Path, required=True, help="FILE.dot or FILE.svg")
     _add_set(p)
@@ -83,15 +97,27 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _add_set(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario field, e.g. --set path.depth=0.003 (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario field, e.g. --set path.depth=0.003 (repeatable)",
+    )
 
 
 def _add_executor(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", type=int, metavar="N",
-                   help="sweep on a local process pool of N workers (default: one per core)")
-    p.add_argument("--dask", metavar="local:N|tcp://HOST:PORT",
-                   help="sweep on Dask distributed: a LocalCluster of N workers, or a scheduler")
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="sweep on a local process pool of N workers (default: one per core)",
+    )
+    p.add_argument(
+        "--dask",
+        metavar="local:N|tcp://HOST:PORT",
+        help="sweep on Dask distributed: a LocalCluster of N workers, or a scheduler",
+    )
 
 
 def _executor(args) -> dict:
@@ -116,7 +142,9 @@ def _check_out_dir(path: Path) -> None:
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise bad_value("--out", str(path), f"a folder that can be created ({e.strerror})") from None
+        raise bad_value(
+            "--out", str(path), f"a folder that can be created ({e.strerror})"
+        ) from None
     if not path.is_dir():
         raise bad_value("--out", str(path), "a folder (this is a file)")
 
@@ -128,8 +156,8 @@ def _overrides(args) -> dict:
 
 
 def _cmd_list(args) -> int:
-    from diagrams import scenarios
-    from studies import studies
+    from workbench.diagrams import scenarios
+    from workbench.studies import studies
 
     print("scenarios:")
     for name, entry in sorted(scenarios().items()):
@@ -141,7 +169,7 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     entry = get_scenario(args.scenario)
     overrides = _overrides(args)
@@ -165,8 +193,10 @@ def _cmd_run(args) -> int:
         if args.meshcat:
             print(f"meshcat: {meshcat.web_url()}", flush=True)
     run, built = entry.simulate(scenario, meshcat=meshcat, record=args.record is not None)
-    print(f"{args.scenario}: simulated {run.t[-1]:.3f} s in {run.wall_time:.2f} s "
-          f"({run.t[-1] / max(run.wall_time, 1e-9):.1f}x real time)")
+    print(
+        f"{args.scenario}: simulated {run.t[-1]:.3f} s in {run.wall_time:.2f} s "
+        f"({run.t[-1] / max(run.wall_time, 1e-9):.1f}x real time)"
+    )
     if args.record is not None:
         from workbench.viz.meshcat_tools import write_replay
 
@@ -189,7 +219,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from studies import get_study
+    from workbench.studies import get_study
 
     study = get_study(args.name)
     _check_out_dir(args.out)
@@ -200,9 +230,9 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from studies import studies
     from workbench.outputs import provenance
     from workbench.report import render_report, write_text_atomic
+    from workbench.studies import studies
 
     results, failures, done = [], {}, {}
     _check_out_dir(args.out)
@@ -224,8 +254,9 @@ def _cmd_reproduce(args) -> int:
         results += study.claims(summary)
         done[name] = study.DESCRIPTION
         print(f"reproduce: {name} done in {time.perf_counter() - start:.0f} s", flush=True)
-    text = render_report(results, quick=args.quick, provenance=provenance(), failures=failures,
-                         studies=done)
+    text = render_report(
+        results, quick=args.quick, provenance=provenance(), failures=failures, studies=done
+    )
     write_text_atomic(args.out / "REPORT.md", text)
     print(f"reproduce: wrote {args.out / 'REPORT.md'}")
     return 1 if failures else 0
@@ -236,7 +267,9 @@ def _read_summary(folder: Path) -> dict:
 
     path = folder / "summary.json"
     if not path.is_file():
-        raise bad_value("--report-only", str(path), "needs every study's summary.json; run the studies first")
+        raise bad_value(
+            "--report-only", str(path), "needs every study's summary.json; run the studies first"
+        )
     return json.loads(path.read_text())
 
 
@@ -244,13 +277,15 @@ def _cmd_diagram(args) -> int:
     import shutil
     import subprocess
 
-    from diagrams import get_scenario
+    from workbench.diagrams import get_scenario
 
     entry = get_scenario(args.scenario)
     if args.out.suffix not in (".dot", ".svg"):
         raise bad_value("--out", str(args.out), "a file name ending in .dot or .svg")
     if args.out.suffix == ".svg" and shutil.which("dot") is None:
-        raise bad_value("--out", str(args.out), "an .svg needs Graphviz's `dot`; write .dot instead")
+        raise bad_value(
+            "--out", str(args.out), "an .svg needs Graphviz's `dot`; write .dot instead"
+        )
     if args.out.is_dir() or not (args.out.parent.is_dir() or not args.out.parent.exists()):
         raise bad_value("--out", str(args.out), "a file path (not a folder, not under a file)")
     built = entry.build(entry.load(_overrides(args)))
@@ -260,8 +295,7 @@ def _cmd_diagram(args) -> int:
         if args.out.suffix == ".dot":
             args.out.write_text(dot)
         else:
-            subprocess.run(["dot", "-Tsvg", "-o", str(args.out)], input=dot, text=True,
-                           check=True)
+            subprocess.run(["dot", "-Tsvg", "-o", str(args.out)], input=dot, text=True, check=True)
     except (OSError, subprocess.CalledProcessError) as e:
         raise bad_value("--out", str(args.out), f"could not be written ({e})") from None
     print(f"diagram: wrote {args.out}")

@@ -105,7 +105,9 @@ def effective_damping_ratio(
     for name, value in (("k_vf", k_vf), ("damping", damping), ("time_step", time_step)):
         if not (math.isfinite(value) and value >= 0):
             raise bad_value(name, value, "finite and ≥ 0")
-    return (k_vf + k_pf * damping / stiffness + time_step * stiffness / mass) / (2.0 * math.sqrt(k_pf))
+    return (k_vf + k_pf * damping / stiffness + time_step * stiffness / mass) / (
+        2.0 * math.sqrt(k_pf)
+    )
 
 
 def second_order_step(t, k_pf: float, zeta: float, zero_time_constant: float = 0.0) -> np.ndarray:

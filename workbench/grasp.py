@@ -146,8 +146,9 @@ class GraspForces(LeafSystem):
         if not self._grasps or not all(isinstance(g, Grasp) for g in self._grasps):
             raise bad_value("grasps", grasps, "need a non-empty list of Grasp from AddGrasp")
         # (sensor body, weld joint) indices into the two inputs, worked out once.
-        self._indices = [(int(g.sensor_body.index()), int(g.weld_joint_index))
-                         for g in self._grasps]
+        self._indices = [
+            (int(g.sensor_body.index()), int(g.weld_joint_index)) for g in self._grasps
+        ]
         self._reaction_forces = self.DeclareAbstractInputPort(
             "reaction_forces", Value([SpatialForce()])
         )
@@ -165,10 +166,14 @@ class GraspForces(LeafSystem):
     def _CalcGraspForces(self, context, output) -> None:
         reactions = self._reaction_forces.Eval(context)
         poses = self._body_poses.Eval(context)
-        output.SetFromVector(np.concatenate([
-            poses[body].rotation().matrix() @ reactions[joint].translational()
-            for body, joint in self._indices
-        ]))
+        output.SetFromVector(
+            np.concatenate(
+                [
+                    poses[body].rotation().matrix() @ reactions[joint].translational()
+                    for body, joint in self._indices
+                ]
+            )
+        )
 
 
 @dataclasses.dataclass(frozen=True)

@@ -118,8 +118,14 @@ def knot_passage_times(knots: np.ndarray, traverse_window: tuple[float, float]) 
     t0, t1 = traverse_window
     seg = np.linalg.norm(np.diff(knots, axis=0), axis=1)
     fractions = np.concatenate([[0.0], np.cumsum(seg)]) / seg.sum()
-    u = [0.0] + [brentq(lambda x, f=f: quintic_blend(x) - f, 0.0, 1.0, xtol=1e-12)
-                 for f in fractions[1:-1]] + [1.0]
+    u = (
+        [0.0]
+        + [
+            brentq(lambda x, f=f: quintic_blend(x) - f, 0.0, 1.0, xtol=1e-12)
+            for f in fractions[1:-1]
+        ]
+        + [1.0]
+    )
     return t0 + (t1 - t0) * np.asarray(u)
 
 
@@ -136,8 +142,12 @@ def one_sided_limits(
     for lo, hi in ((t_at - gap - width, t_at - gap), (t_at + gap, t_at + gap + width)):
         mask = (t >= lo) & (t <= hi)
         if mask.sum() < degree + 2:
-            raise bad_value("width", width, f"a window holding ≥ {degree + 2} samples near "
-                            f"t = {t_at:.4f} s (it holds {int(mask.sum())})")
+            raise bad_value(
+                "width",
+                width,
+                f"a window holding ≥ {degree + 2} samples near "
+                f"t = {t_at:.4f} s (it holds {int(mask.sum())})",
+            )
         coef = np.polyfit(t[mask] - t_at, y[mask], degree)
         out.append(float(coef[-1]))
     return out[0], out[1]

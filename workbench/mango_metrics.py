@@ -84,7 +84,9 @@ def forces_in_frame(f_S, R_SF) -> np.ndarray:
     3×3 rotation (F's axes in S) or one per sample (..., 3, 3)."""
     f_S, R_SF = np.asarray(f_S, dtype=float), np.asarray(R_SF, dtype=float)
     if f_S.shape[-1:] != (3,) or R_SF.shape[-2:] != (3, 3):
-        raise bad_value("f_S, R_SF", (f_S.shape, R_SF.shape), "(..., 3) forces, (..., 3, 3) rotations")
+        raise bad_value(
+            "f_S, R_SF", (f_S.shape, R_SF.shape), "(..., 3) forces, (..., 3, 3) rotations"
+        )
     return np.einsum("...ji,...j->...i", R_SF, f_S)
 
 
@@ -93,17 +95,24 @@ def yaw_rotation(yaw) -> np.ndarray:
     yaw = np.asarray(yaw, dtype=float)
     c, s = np.cos(yaw), np.sin(yaw)
     z, o = np.zeros_like(yaw), np.ones_like(yaw)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
-                     np.stack([z, z, o], -1)], -2)
+    return np.stack(
+        [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2
+    )
 
 
 def range_against_limits(x, lo: float, hi: float) -> dict[str, float | bool]:
     """min, max of a signal and its margins to [lo, hi] (negative margin = beyond a limit)."""
     x = np.asarray(x, dtype=float)
     low, high = float(x.min()), float(x.max())
-    return {"min": low, "max": high, "limit_low": float(lo), "limit_high": float(hi),
-            "margin_low": low - lo, "margin_high": hi - high,
-            "within": bool(low >= lo and high <= hi)}
+    return {
+        "min": low,
+        "max": high,
+        "limit_low": float(lo),
+        "limit_high": float(hi),
+        "margin_low": low - lo,
+        "margin_high": hi - high,
+        "within": bool(low >= lo and high <= hi),
+    }
 
 
 def mirror_asymmetry(a, b) -> float:

@@ -27,9 +27,8 @@ The plant must be discrete with the SAP solver: the grasps are SAP constraints
 
 from __future__ import annotations
 
-import logging
-
 import dataclasses
+import logging
 
 import numpy as np
 from pydrake.geometry import (
@@ -54,10 +53,10 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
-import sdf
+from workbench import models
 from workbench.errors import bad_value
 
-MANGO_SDF_PATH = sdf.package_xml().with_name("mango") / "mango.sdf"
+MANGO_SDF_PATH = models.package_xml().with_name("mango") / "mango.sdf"
 
 D3_LIMITS = (-0.01, 0.09)
 """[m] Range of the prismatic d3 in mango.sdf — assumed (the text gives none): a 100 mm vertical
@@ -80,8 +79,12 @@ TABLE_SIZE = (1.2, 1.2, 0.05)
 """[m] The work table; its top face is the work plane z = 0 of {S} = W."""
 STANDARD_GRAVITY = 9.81
 """[m/s²]"""
-BOX_REST_DEPTH = (BOX_MASS * STANDARD_GRAVITY * TABLE_SIZE[2]
-                  / (BOX_HYDROELASTIC_MODULUS * BOX_SIZE[0] * BOX_SIZE[1]))
+BOX_REST_DEPTH = (
+    BOX_MASS
+    * STANDARD_GRAVITY
+    * TABLE_SIZE[2]
+    / (BOX_HYDROELASTIC_MODULUS * BOX_SIZE[0] * BOX_SIZE[1])
+)
 """[m] How far the resting box sinks into the table: the half-space's pressure E·d/t over the
 box's face A carries m·g at d = m·g·t/(E·A) = 2.9 µm. The table's contact surface lies this
 far above the work plane, so a box resting on the work plane (the plans' z = BOX_SIZE[2]/2)
@@ -180,9 +183,7 @@ def GetMangoModel(plant: MultibodyPlant, instance: ModelInstanceIndex) -> MangoM
     # Drake's SDFormat parser names each joint's actuator after the joint. Mutable handles,
     # so that callers can set PD gains (`set_controller_gains`) before Finalize.
     actuators = tuple(
-        plant.get_mutable_joint_actuator(
-            plant.GetJointActuatorByName(joint, instance).index()
-        )
+        plant.get_mutable_joint_actuator(plant.GetJointActuatorByName(joint, instance).index())
         for joint in names.actuated_joints
     )
     return MangoModel(
@@ -210,18 +211,17 @@ def AddWorkTable(plant: MultibodyPlant) -> GeometryId:
         raise bad_value("plant", "no SceneGraph", "need a plant registered with a SceneGraph")
     props = ProximityProperties()
     AddContactMaterial(friction=_friction(), properties=props)
-    AddCompliantHydroelasticPropertiesForHalfSpace(
-        TABLE_SIZE[2], BOX_HYDROELASTIC_MODULUS, props)
+    AddCompliantHydroelasticPropertiesForHalfSpace(TABLE_SIZE[2], BOX_HYDROELASTIC_MODULUS, props)
     props.AddProperty("material", "relaxation_time", BOX_RELAXATION_TIME)
     X_WT = RigidTransform([0.0, 0.0, -TABLE_SIZE[2] / 2])
     plant.RegisterVisualGeometry(
-        plant.world_body(), X_WT, Box(*TABLE_SIZE), "work_table",
-        np.array([0.55, 0.45, 0.35, 1.0])
+        plant.world_body(), X_WT, Box(*TABLE_SIZE), "work_table", np.array([0.55, 0.45, 0.35, 1.0])
     )
     X_WH = RigidTransform([0.0, 0.0, BOX_REST_DEPTH])  # HalfSpace: surface z_H = 0, normal +z_H
     _quiet_half_space_warning()
-    return plant.RegisterCollisionGeometry(plant.world_body(), X_WH, HalfSpace(), "work_table",
-                                           props)
+    return plant.RegisterCollisionGeometry(
+        plant.world_body(), X_WH, HalfSpace(), "work_table", props
+    )
 
 
 class _DropMessage(logging.Filter):
@@ -241,8 +241,10 @@ def _quiet_half_space_warning() -> None:
     deformable bodies cannot touch it. This workbench has no deformable bodies; every other
     Drake message still passes."""
     drake_logger = logging.getLogger("drake")
-    if not any(isinstance(f, _DropMessage) and f.fragment == _HALF_SPACE_WARNING
-               for f in drake_logger.filters):
+    if not any(
+        isinstance(f, _DropMessage) and f.fragment == _HALF_SPACE_WARNING
+        for f in drake_logger.filters
+    ):
         drake_logger.addFilter(_DropMessage(_HALF_SPACE_WARNING))
 
 
@@ -256,9 +258,7 @@ def AddCarriedBox(plant: MultibodyPlant, name: str = "box") -> RigidBody:
     """
     _check_plant(plant)
     instance = plant.AddModelInstance(name)
-    body = plant.AddRigidBody(
-        name, instance, SpatialInertia.SolidBoxWithMass(BOX_MASS, *BOX_SIZE)
-    )
+    body = plant.AddRigidBody(name, instance, SpatialInertia.SolidBoxWithMass(BOX_MASS, *BOX_SIZE))
     if not plant.geometry_source_is_registered():
         return body  # no SceneGraph: a bare dynamic body (no contact, no visual)
     shape = Box(*BOX_SIZE)

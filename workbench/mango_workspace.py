@@ -63,8 +63,9 @@ def square_placements(side: float = SIDE, offset: float = OFFSET) -> dict[str, S
     for q, (sx, sy) in enumerate(((1, 1), (-1, 1), (-1, -1), (1, -1)), start=1):
         placements[f"outside Q{q}"] = Square(_span(sx, near, far), _span(sy, near, far))
     for q, (sx, sy) in enumerate(((1, 1), (-1, 1), (-1, -1), (1, -1)), start=1):
-        placements[f"inside Q{q}"] = Square(_span(sx, -offset, side - offset),
-                                            _span(sy, -offset, side - offset))
+        placements[f"inside Q{q}"] = Square(
+            _span(sx, -offset, side - offset), _span(sy, -offset, side - offset)
+        )
     for q, (sx, sy) in enumerate(((1, 1), (-1, 1), (-1, -1), (1, -1)), start=1):
         # outside the line across x, inside the line across y, and the transposed reading
         placements[f"mixed Q{q}"] = Square(_span(sx, near, far), _span(sy, -offset, side - offset))
@@ -93,8 +94,11 @@ def joint_requirements(x, y, elbow: int) -> dict[str, np.ndarray]:
     middle = mango.joint_limits(elbow)[0].mean()
     theta1 = theta1 + 2.0 * np.pi * np.round((middle - theta1) / (2.0 * np.pi))
     theta = np.stack([theta1, theta2], axis=-1)
-    return {"theta": theta, "q": mango.cylinder_strokes(np.nan_to_num(theta)),
-            "reachable": reachable}
+    return {
+        "theta": theta,
+        "q": mango.cylinder_strokes(np.nan_to_num(theta)),
+        "reachable": reachable,
+    }
 
 
 def coverage(x, y, elbow: int, limits: np.ndarray | None = None, *, max_listed: int = 20) -> dict:
@@ -238,11 +242,13 @@ def area_beyond_radius(square: Square, radius: float) -> float:
         return max(0.0, min(y1, h) - max(y0, -h))
 
     breaks = [v for v in (-radius, radius) if x0 < v < x1]
-    breaks += [s * np.sqrt(radius**2 - v * v) for v in (y0, y1) for s in (-1, 1)
-               if abs(v) <= radius]
+    breaks += [
+        s * np.sqrt(radius**2 - v * v) for v in (y0, y1) for s in (-1, 1) if abs(v) <= radius
+    ]
     breaks = sorted(b for b in breaks if x0 < b < x1)
-    inside, _ = integrate.quad(inside_length, x0, x1, points=breaks or None, limit=200,
-                               epsabs=1e-13, epsrel=1e-12)
+    inside, _ = integrate.quad(
+        inside_length, x0, x1, points=breaks or None, limit=200, epsabs=1e-13, epsrel=1e-12
+    )
     return float((x1 - x0) * (y1 - y0) - inside)
 
 
@@ -270,8 +276,9 @@ def nearest_mount_for_travel(h_min: float, h_max: float, travel: float, target) 
 
     def distance(theta_r):
         try:
-            return float(np.hypot(*(np.array(mount_for_travel(h_min, h_max, travel, theta_r))
-                                    - target)))
+            return float(
+                np.hypot(*(np.array(mount_for_travel(h_min, h_max, travel, theta_r)) - target))
+            )
         except ValueError:  # no real mount at this θ_r
             return np.inf
 
@@ -279,9 +286,13 @@ def nearest_mount_for_travel(h_min: float, h_max: float, travel: float, target) 
     values = np.array([distance(t) for t in grid])
     i = int(np.argmin(values))
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
-    best = minimize_scalar(distance, bounds=(lo, hi), method="bounded",
-                           options={"xatol": 1e-10})
+    best = minimize_scalar(distance, bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
     theta_r = float(best.x) if best.fun <= values[i] else float(grid[i])
     k, p = mount_for_travel(h_min, h_max, travel, theta_r)
-    return {"theta_retracted": theta_r, "theta_extended": theta_r - travel, "k": k, "p": p,
-            "distance": distance(theta_r)}
+    return {
+        "theta_retracted": theta_r,
+        "theta_extended": theta_r - travel,
+        "k": k,
+        "p": p,
+        "distance": distance(theta_r),
+    }

@@ -89,7 +89,10 @@ def _git_commit() -> str | None:
     for where in (Path(__file__).resolve().parent, Path.cwd()):
         try:
             out = subprocess.run(
-                ["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True,
+                ["git", "rev-parse", "HEAD"],
+                cwd=where,
+                capture_output=True,
+                text=True,
                 timeout=5,
             )
         except (OSError, subprocess.TimeoutExpired):

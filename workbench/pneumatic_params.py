@@ -150,39 +150,77 @@ class PneumaticDriveParams:
         """Raises WorkbenchInputError naming the first bad field, e.g. pneumatic.cylinder.bore."""
         air, cylinder, valve = self.air, self.cylinder, self.valve
         _positive(f"{prefix}.air.gas_constant", air.gas_constant, "J/(kg·K)")
-        _check(f"{prefix}.air.heat_capacity_ratio", air.heat_capacity_ratio,
-               lambda x: 1.0 < x <= 5.0 / 3.0, "finite, > 1 and ≤ 5/3 (air: 1.4)")
+        _check(
+            f"{prefix}.air.heat_capacity_ratio",
+            air.heat_capacity_ratio,
+            lambda x: 1.0 < x <= 5.0 / 3.0,
+            "finite, > 1 and ≤ 5/3 (air: 1.4)",
+        )
         _positive(f"{prefix}.air.temperature", air.temperature, "K")
-        _check(f"{prefix}.air.polytropic_exponent", air.polytropic_exponent,
-               lambda x: 1.0 <= x <= air.heat_capacity_ratio,
-               f"finite and between 1 (isothermal) and k = {air.heat_capacity_ratio} (adiabatic)")
+        _check(
+            f"{prefix}.air.polytropic_exponent",
+            air.polytropic_exponent,
+            lambda x: 1.0 <= x <= air.heat_capacity_ratio,
+            f"finite and between 1 (isothermal) and k = {air.heat_capacity_ratio} (adiabatic)",
+        )
         _positive(f"{prefix}.air.atmospheric_pressure", air.atmospheric_pressure, "Pa absolute")
-        _positive(f"{prefix}.air.supply_pressure_gauge", air.supply_pressure_gauge,
-                  "Pa gauge (above the atmosphere)")
+        _positive(
+            f"{prefix}.air.supply_pressure_gauge",
+            air.supply_pressure_gauge,
+            "Pa gauge (above the atmosphere)",
+        )
         _positive(f"{prefix}.cylinder.bore", cylinder.bore, "m")
-        _check(f"{prefix}.cylinder.rod_diameter", cylinder.rod_diameter,
-               lambda x: 0.0 < x < cylinder.bore, f"finite, > 0 and < the bore {cylinder.bore} m")
+        _check(
+            f"{prefix}.cylinder.rod_diameter",
+            cylinder.rod_diameter,
+            lambda x: 0.0 < x < cylinder.bore,
+            f"finite, > 0 and < the bore {cylinder.bore} m",
+        )
         _positive(f"{prefix}.cylinder.stroke", cylinder.stroke, "m")
-        _positive(f"{prefix}.cylinder.dead_volume_cap", cylinder.dead_volume_cap,
-                  "m³ (a chamber never has zero volume)")
-        _positive(f"{prefix}.cylinder.dead_volume_rod", cylinder.dead_volume_rod,
-                  "m³ (a chamber never has zero volume)")
-        for name in ("coulomb_friction", "viscous_friction", "end_stop_stiffness",
-                     "end_stop_damping"):
-            _check(f"{prefix}.cylinder.{name}", getattr(cylinder, name), lambda x: x >= 0.0,
-                   "finite and ≥ 0")
-        _positive(f"{prefix}.cylinder.friction_velocity_scale", cylinder.friction_velocity_scale,
-                  "m/s")
+        _positive(
+            f"{prefix}.cylinder.dead_volume_cap",
+            cylinder.dead_volume_cap,
+            "m³ (a chamber never has zero volume)",
+        )
+        _positive(
+            f"{prefix}.cylinder.dead_volume_rod",
+            cylinder.dead_volume_rod,
+            "m³ (a chamber never has zero volume)",
+        )
+        for name in (
+            "coulomb_friction",
+            "viscous_friction",
+            "end_stop_stiffness",
+            "end_stop_damping",
+        ):
+            _check(
+                f"{prefix}.cylinder.{name}",
+                getattr(cylinder, name),
+                lambda x: x >= 0.0,
+                "finite and ≥ 0",
+            )
+        _positive(
+            f"{prefix}.cylinder.friction_velocity_scale", cylinder.friction_velocity_scale, "m/s"
+        )
         _positive(f"{prefix}.valve.nominal_flow_rate", valve.nominal_flow_rate, "l/min")
-        _positive(f"{prefix}.valve.nominal_inlet_pressure_gauge",
-                  valve.nominal_inlet_pressure_gauge, "Pa gauge")
-        _check(f"{prefix}.valve.nominal_pressure_drop", valve.nominal_pressure_drop,
-               lambda x: 0.0 < x < valve.nominal_inlet_pressure_gauge + air.atmospheric_pressure,
-               "finite, > 0 and below the absolute inlet pressure")
+        _positive(
+            f"{prefix}.valve.nominal_inlet_pressure_gauge",
+            valve.nominal_inlet_pressure_gauge,
+            "Pa gauge",
+        )
+        _check(
+            f"{prefix}.valve.nominal_pressure_drop",
+            valve.nominal_pressure_drop,
+            lambda x: 0.0 < x < valve.nominal_inlet_pressure_gauge + air.atmospheric_pressure,
+            "finite, > 0 and below the absolute inlet pressure",
+        )
         _positive(f"{prefix}.valve.standard_density", valve.standard_density, "kg/m³")
-        _check(f"{prefix}.valve.laminar_pressure_ratio", valve.laminar_pressure_ratio,
-               lambda x: air.critical_pressure_ratio < x < 1.0,
-               f"finite and between the critical ratio {air.critical_pressure_ratio:.4f} and 1")
+        _check(
+            f"{prefix}.valve.laminar_pressure_ratio",
+            valve.laminar_pressure_ratio,
+            lambda x: air.critical_pressure_ratio < x < 1.0,
+            f"finite and between the critical ratio {air.critical_pressure_ratio:.4f} and 1",
+        )
 
 
 def validate_gains(gains: StrokeControllerGains, prefix: str = "stroke_controller") -> None:
@@ -193,10 +231,18 @@ def validate_gains(gains: StrokeControllerGains, prefix: str = "stroke_controlle
     _check(f"{prefix}.k_ff", gains.k_ff, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
     _check(f"{prefix}.k_f", gains.k_f, lambda x: x >= 0.0, "finite and ≥ 0 1/N")
     _check(f"{prefix}.k_i", gains.k_i, lambda x: x >= 0.0, "finite and ≥ 0 1/(m·s)")
-    _check(f"{prefix}.integral_limit", gains.integral_limit, lambda x: 0.0 <= x <= 1.0,
-           "in [0, 1] (a share of the valve command)")
-    _check(f"{prefix}.friction_feedforward", gains.friction_feedforward,
-           lambda x: 0.0 <= x <= 1.5, "in [0, 1.5] (a fraction of the modelled seal friction)")
+    _check(
+        f"{prefix}.integral_limit",
+        gains.integral_limit,
+        lambda x: 0.0 <= x <= 1.0,
+        "in [0, 1] (a share of the valve command)",
+    )
+    _check(
+        f"{prefix}.friction_feedforward",
+        gains.friction_feedforward,
+        lambda x: 0.0 <= x <= 1.5,
+        "in [0, 1.5] (a fraction of the modelled seal friction)",
+    )
 
 
 def _check(name: str, value, ok, allowed: str) -> None:

@@ -30,7 +30,7 @@ from pydrake.multibody.tree import (
     RigidBody,
 )
 
-import sdf
+from workbench import models
 from workbench.errors import bad_value
 
 PUMA_SDF_URL = "package://workbench_models/puma560/puma560.sdf"
@@ -108,7 +108,7 @@ def AddPuma(plant: MultibodyPlant, *, X_WB: RigidTransform = RigidTransform()) -
         raise bad_value("X_WB", X_WB, "need a pydrake.math.RigidTransform")
     names = PUMA_NAMES
     parser = Parser(plant)
-    parser.package_map().AddPackageXml(str(sdf.package_xml()))
+    parser.package_map().AddPackageXml(str(models.package_xml()))
     (instance,) = parser.AddModels(url=PUMA_SDF_URL)
     base_frame = plant.GetFrameByName(names.links[0], instance)
     plant.WeldFrames(plant.world_frame(), base_frame, X_WB)

@@ -49,7 +49,9 @@ def load_scenario(schema: type, filename: Path | str, overrides: dict[str, objec
     try:
         data = (yaml_load(data=text) or {}) if text.strip() else {}
     except _pyyaml.YAMLError as e:
-        raise bad_value("scenario file", filename.name, f"malformed YAML: {_first_line(e)}") from None
+        raise bad_value(
+            "scenario file", filename.name, f"malformed YAML: {_first_line(e)}"
+        ) from None
     if not isinstance(data, dict):
         raise bad_value("scenario file", filename.name, "must hold a YAML mapping of fields")
     _check_keys(schema, data, prefix="")
@@ -154,8 +156,10 @@ def _as_float(value):
 
 def _wants_float(field_type) -> bool:
     args = [a for a in typing.get_args(field_type) if a is not type(None)]
-    return field_type is float or (typing.get_origin(field_type) is list and args == [float]) or (
-        len(args) == 1 and _wants_float(args[0])
+    return (
+        field_type is float
+        or (typing.get_origin(field_type) is list and args == [float])
+        or (len(args) == 1 and _wants_float(args[0]))
     )
 
 
@@ -181,7 +185,9 @@ def _set_dotted(schema: type, data: dict, dotted: str, value) -> None:
         if part not in fields:
             where = ".".join(parts[:depth]) or "the scenario"
             raise bad_value(
-                "--set key", dotted, f"{part!r} is not a field of {where}; allowed: {', '.join(fields)}"
+                "--set key",
+                dotted,
+                f"{part!r} is not a field of {where}; allowed: {', '.join(fields)}",
             )
         if depth == len(parts) - 1:
             node[part] = value

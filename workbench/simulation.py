@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram
@@ -45,16 +44,15 @@ def RunDiagram(
             simulator.AdvanceTo(t)
         except RuntimeError as e:
             bar.close()
-            raise SimulationDiverged(f"{label}: solver failed at t = {root.get_time():.4f} s: {e}") from e
+            raise SimulationDiverged(
+                f"{label}: solver failed at t = {root.get_time():.4f} s: {e}"
+            ) from e
         if not _state_is_finite(root):
             bar.close()
             raise SimulationDiverged(f"{label}: state is not finite at t = {t:.4f} s")
         bar.update(t - t0)
     bar.close()
     return simulator
-
-
-
 
 
 def _state_is_finite(context) -> bool:

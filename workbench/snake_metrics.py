@@ -26,7 +26,7 @@ states its bounds in kgf).
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -52,8 +52,12 @@ def peak_efforts(t: np.ndarray, effort: np.ndarray, joint_names: Sequence[str]) 
         if name.startswith("carriage"):
             out[name] = {"N": peak, "time_s": float(t[i])}
         else:
-            out[name] = {"N_m": peak, "kgf_m": peak / KGF, "kgf_cm": 100 * peak / KGF,
-                         "time_s": float(t[i])}
+            out[name] = {
+                "N_m": peak,
+                "kgf_m": peak / KGF,
+                "kgf_cm": 100 * peak / KGF,
+                "time_s": float(t[i]),
+            }
     return out
 
 
@@ -103,10 +107,16 @@ def step_continuity(t: np.ndarray, x: np.ndarray, rate: np.ndarray) -> dict:
     dt = float(np.max(np.diff(t)))
     step = np.abs(np.diff(x, axis=0)).max(axis=0)
     expected = np.abs(rate).max(axis=0) * dt
-    ratio = np.where(expected > 0, step / np.where(expected > 0, expected, 1.0),
-                     np.where(step > 0, np.inf, 0.0))
-    return {"sample_period_s": dt, "largest_step": step, "expected_step": expected,
-            "ratio": ratio, "worst_ratio": float(ratio.max())}
+    ratio = np.where(
+        expected > 0, step / np.where(expected > 0, expected, 1.0), np.where(step > 0, np.inf, 0.0)
+    )
+    return {
+        "sample_period_s": dt,
+        "largest_step": step,
+        "expected_step": expected,
+        "ratio": ratio,
+        "worst_ratio": float(ratio.max()),
+    }
 
 
 # --- jumps in sampled signals ---------------------------------------------------------------
@@ -131,11 +141,20 @@ def find_jumps(t: np.ndarray, x: np.ndarray, threshold: float) -> list[dict]:
         e[1:-1] = d[1:-1, j] - (d[:-2, j] + d[2:, j]) / 2
         magnitude = np.abs(e)
         for i in np.nonzero(magnitude > threshold)[0]:
-            if magnitude[i] < magnitude[max(i - 1, 0)] or magnitude[i] < magnitude[min(i + 1, len(e) - 1)]:
+            if (
+                magnitude[i] < magnitude[max(i - 1, 0)]
+                or magnitude[i] < magnitude[min(i + 1, len(e) - 1)]
+            ):
                 continue
             t_mid = (t[i] + t[i + 1]) / 2
-            events.append({"column": j, "interval": int(i), "time_s": float(t_mid),
-                           "size": sampled_jump(t, x[:, j], int(i), t_mid)})
+            events.append(
+                {
+                    "column": j,
+                    "interval": int(i),
+                    "time_s": float(t_mid),
+                    "size": sampled_jump(t, x[:, j], int(i), t_mid),
+                }
+            )
     return sorted(events, key=lambda ev: (ev["time_s"], ev["column"]))
 
 
@@ -175,9 +194,16 @@ def path_transitions(path: TangentArcPath) -> list[dict]:
         k_after = after.sense / after.radius if isinstance(after, Arc) else 0.0
         if k_before == k_after:
             continue
-        out.append({"break_s": float(after.s0), "piece_before": j - 1, "piece_after": j,
-                    "kappa_before": float(k_before), "kappa_after": float(k_after),
-                    "transition": f"{_piece_name(path, j - 1)} → {_piece_name(path, j)}"})
+        out.append(
+            {
+                "break_s": float(after.s0),
+                "piece_before": j - 1,
+                "piece_after": j,
+                "kappa_before": float(k_before),
+                "kappa_after": float(k_after),
+                "transition": f"{_piece_name(path, j - 1)} → {_piece_name(path, j)}",
+            }
+        )
     return out
 
 
@@ -198,10 +224,16 @@ def _quintic_through(h: np.ndarray, y0: np.ndarray, y1: np.ndarray) -> np.ndarra
     c[:, 0], c[:, 1], c[:, 2] = y0[:, 0], y0[:, 1], y0[:, 2] / 2
     for e in range(m):
         H = h[e]
-        A = np.array([[H**3, H**4, H**5], [3 * H**2, 4 * H**3, 5 * H**4], [6 * H, 12 * H**2, 20 * H**3]])
-        b = np.array([y1[e, 0] - c[e, 0] - c[e, 1] * H - c[e, 2] * H**2,
-                      y1[e, 1] - c[e, 1] - 2 * c[e, 2] * H,
-                      y1[e, 2] - 2 * c[e, 2]])
+        A = np.array(
+            [[H**3, H**4, H**5], [3 * H**2, 4 * H**3, 5 * H**4], [6 * H, 12 * H**2, 20 * H**3]]
+        )
+        b = np.array(
+            [
+                y1[e, 0] - c[e, 0] - c[e, 1] * H - c[e, 2] * H**2,
+                y1[e, 1] - c[e, 1] - 2 * c[e, 2] * H,
+                y1[e, 2] - 2 * c[e, 2],
+            ]
+        )
         c[e, 3:] = np.linalg.solve(A, b)
     return c
 
@@ -288,7 +320,8 @@ def exact_jumps(
 
     delta = plant_qddot(after) - plant_qddot(before)
     point_jump = np.linalg.norm(
-        after.joint_accelerations[rows, joint] - before.joint_accelerations[rows, joint], axis=1)
+        after.joint_accelerations[rows, joint] - before.joint_accelerations[rows, joint], axis=1
+    )
     speed = after.s_dot[rows, joint]
     # θ_k: the link ahead of J_k against the path's tangent there (0 for the tip).
     cos_theta = np.ones(len(rows))
@@ -312,7 +345,8 @@ def exact_jumps(
             "kind": _kind(tr),
             "joint_speed_m_per_s": float(speed[e]),
             "predicted_point_jump_m_per_s2": float(
-                abs(tr["kappa_after"] - tr["kappa_before"]) * speed[e] ** 2 / cos_theta[e]),
+                abs(tr["kappa_after"] - tr["kappa_before"]) * speed[e] ** 2 / cos_theta[e]
+            ),
             "link_ahead_angle_rad": float(np.arccos(np.clip(cos_theta[e], -1.0, 1.0))),
             "point_jump_m_per_s2": float(point_jump[e]),
             "delta_qddot": delta[e].tolist(),
@@ -321,7 +355,9 @@ def exact_jumps(
             "sample_interval": i,
         }
         if mass_matrix is not None:
-            q = np.concatenate([before.solution.joint_positions[e, 0], [0.0], before.solution.phi[e]])
+            q = np.concatenate(
+                [before.solution.joint_positions[e, 0], [0.0], before.solution.phi[e]]
+            )
             torque = mass_matrix(q) @ delta[e]
             jt = int(np.argmax(np.abs(torque[2:])))
             event["delta_torque"] = torque.tolist()
@@ -343,8 +379,10 @@ def _kind(transition: dict) -> str:
 
 def link_centerline_clearance(joints: np.ndarray, walls: list[np.ndarray]) -> np.ndarray:
     """(T, n): each link's least centre-line distance to any wall [m] (joints (T, n + 1, 2))."""
-    return np.stack([centerline_clearance(joints[:, k:k + 2], walls)
-                     for k in range(joints.shape[1] - 1)], axis=1)
+    return np.stack(
+        [centerline_clearance(joints[:, k : k + 2], walls) for k in range(joints.shape[1] - 1)],
+        axis=1,
+    )
 
 
 def clearance_summary(
@@ -379,5 +417,6 @@ def clearance_summary(
         "link_at_min_centerline": int(np.argmin(per_link[i_centre])) + 1,
         "inflation_m": float(inflation),
         "surface_vs_centerline_max_difference_m": float(
-            np.max(np.abs(surface - (centre - inflation))[resolved], initial=0.0)),
+            np.max(np.abs(surface - (centre - inflation))[resolved], initial=0.0)
+        ),
     }

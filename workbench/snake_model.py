@@ -122,17 +122,23 @@ def _check_arm(link_lengths, link_masses, link_radius, carriage_mass):
     if lengths.ndim != 1 or lengths.size == 0 or not np.all(np.isfinite(lengths) & (lengths > 0)):
         raise bad_value("link_lengths", list(link_lengths), "a nonempty list of lengths > 0 m")
     if masses.shape != lengths.shape or not np.all(np.isfinite(masses) & (masses > 0)):
-        raise bad_value("link_masses", list(link_masses),
-                        f"{lengths.size} masses > 0 kg (one per link)")
+        raise bad_value(
+            "link_masses", list(link_masses), f"{lengths.size} masses > 0 kg (one per link)"
+        )
     if not (math.isfinite(link_radius) and 0 < link_radius < lengths.min() / 2):
-        raise bad_value("link_radius", link_radius,
-                        f"a radius in (0, shortest link / 2 = {lengths.min() / 2:.4g}) m")
+        raise bad_value(
+            "link_radius",
+            link_radius,
+            f"a radius in (0, shortest link / 2 = {lengths.min() / 2:.4g}) m",
+        )
     if not (math.isfinite(carriage_mass) and carriage_mass > 0):
         raise bad_value("carriage_mass", carriage_mass, "a mass > 0 kg")
     return lengths, masses
 
 
-def _proximity(contact: SnakeContactProperties, compliant: bool, hint: float) -> ProximityProperties:
+def _proximity(
+    contact: SnakeContactProperties, compliant: bool, hint: float
+) -> ProximityProperties:
     props = ProximityProperties()
     friction = CoulombFriction(contact.friction, contact.friction)
     AddContactMaterial(contact.dissipation, None, friction, props)
@@ -172,15 +178,22 @@ def AddSnake(
     zero = SpatialInertia.Zero()
     carriage_x = plant.AddRigidBody("carriage_x", instance, zero)
     carriage = plant.AddRigidBody(
-        "carriage", instance, SpatialInertia.SolidBoxWithMass(carriage_mass, *(3 * [2 * link_radius]))
+        "carriage",
+        instance,
+        SpatialInertia.SolidBoxWithMass(carriage_mass, *(3 * [2 * link_radius])),
     )
     psi_body = plant.AddRigidBody("psi1_body", instance, zero)
-    joint_x = plant.AddJoint(PrismaticJoint(
-        "carriage_x", plant.world_frame(), carriage_x.body_frame(), [1.0, 0.0, 0.0]))
-    joint_y = plant.AddJoint(PrismaticJoint(
-        "carriage_y", carriage_x.body_frame(), carriage.body_frame(), [0.0, 1.0, 0.0]))
-    psi1 = plant.AddJoint(RevoluteJoint(
-        "psi1", carriage.body_frame(), psi_body.body_frame(), [0.0, 1.0, 0.0]))
+    joint_x = plant.AddJoint(
+        PrismaticJoint("carriage_x", plant.world_frame(), carriage_x.body_frame(), [1.0, 0.0, 0.0])
+    )
+    joint_y = plant.AddJoint(
+        PrismaticJoint(
+            "carriage_y", carriage_x.body_frame(), carriage.body_frame(), [0.0, 1.0, 0.0]
+        )
+    )
+    psi1 = plant.AddJoint(
+        RevoluteJoint("psi1", carriage.body_frame(), psi_body.body_frame(), [0.0, 1.0, 0.0])
+    )
     links, phi_joints = [], []
     parent, offset = psi_body, 0.0
     X_capsule = RotationMatrix.MakeYRotation(math.pi / 2)  # Drake's capsule axis z → link x
@@ -188,19 +201,28 @@ def AddSnake(
         M_BBcm = SpatialInertia.SolidCapsuleWithMass(m, link_radius, l, [1.0, 0.0, 0.0])
         M_BBo = M_BBcm.Shift([-l / 2, 0.0, 0.0])  # about the joint J_{k−1}, the link's origin
         link = plant.AddRigidBody(f"link{k}", instance, M_BBo)
-        frame = parent.body_frame() if offset == 0.0 else plant.AddFrame(
-            FixedOffsetFrame(f"J{k - 1}", parent.body_frame(), RigidTransform([offset, 0.0, 0.0]))
+        frame = (
+            parent.body_frame()
+            if offset == 0.0
+            else plant.AddFrame(
+                FixedOffsetFrame(
+                    f"J{k - 1}", parent.body_frame(), RigidTransform([offset, 0.0, 0.0])
+                )
+            )
         )
         joint = plant.AddJoint(RevoluteJoint(f"phi{k}", frame, link.body_frame(), [0.0, 0.0, 1.0]))
         links.append(link)
         phi_joints.append(joint)
         parent, offset = link, l
     joints = [joint_x, joint_y, psi1, *phi_joints]
-    limits = np.full(len(joints), np.inf) if effort_limits is None else np.asarray(effort_limits, float)
+    limits = (
+        np.full(len(joints), np.inf) if effort_limits is None else np.asarray(effort_limits, float)
+    )
     if limits.shape != (len(joints),) or not np.all(limits > 0):
         raise bad_value("effort_limits", effort_limits, f"{len(joints)} limits > 0 (inf = none)")
     actuators = [
-        plant.AddJointActuator(f"{j.name()}_drive", j, float(limit)) for j, limit in zip(joints, limits)
+        plant.AddJointActuator(f"{j.name()}_drive", j, float(limit))
+        for j, limit in zip(joints, limits)
     ]
     geometries = []
     if plant.geometry_source_is_registered():
@@ -209,8 +231,15 @@ def AddSnake(
             plant.RegisterVisualGeometry(link, X_BG, Capsule(link_radius, l), "visual", LINK_COLOR)
             if contact is not None:
                 hint = contact.resolution_hint or link_radius
-                geometries.append(plant.RegisterCollisionGeometry(
-                    link, X_BG, Capsule(link_radius, l), "collision", _proximity(contact, True, hint)))
+                geometries.append(
+                    plant.RegisterCollisionGeometry(
+                        link,
+                        X_BG,
+                        Capsule(link_radius, l),
+                        "collision",
+                        _proximity(contact, True, hint),
+                    )
+                )
     return SnakeModel(
         model_instance=instance,
         link_lengths=lengths,
@@ -228,7 +257,9 @@ def AddSnake(
 def FilterLinkCollisions(plant: MultibodyPlant, scene_graph: SceneGraph, snake: SnakeModel) -> None:
     """Excludes contact among the arm's links (they overlap at the joints by construction)."""
     geometries = plant.CollectRegisteredGeometries(snake.links)
-    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(geometries))
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeWithin(geometries)
+    )
 
 
 def AddTunnelWalls(
@@ -265,7 +296,9 @@ def AddTunnelWalls(
             register(f"wall{w}_vertex{i}", X_WG, Cylinder(half, height))
             # Drake's capsule–cylinder distance overestimates by up to ~1e-4 m here (measured);
             # the sphere inside the cylinder, at the plane, gives the in-plane links' exact one.
-            ids.append(plant.RegisterCollisionGeometry(world, X_WG, Sphere(half), f"wall{w}_tip{i}", props))
+            ids.append(
+                plant.RegisterCollisionGeometry(world, X_WG, Sphere(half), f"wall{w}_tip{i}", props)
+            )
         for i, (a, b) in enumerate(zip(wall[:-1], wall[1:])):
             along = b - a
             angle = math.atan2(along[1], along[0])

@@ -99,8 +99,11 @@ def height_field_force_coefficient(
     pressure g·(depth below the surface): π·g/√det(I/r − H) (paraboloid, small slope)."""
     m = np.eye(2) / tool_radius - np.asarray(hessian, dtype=float)
     if np.min(np.linalg.eigvalsh(0.5 * (m + m.T))) <= 0.0:
-        raise bad_value("hessian", np.asarray(hessian).tolist(),
-                        f"must curve less than the tool (eigenvalues < 1/r = {1 / tool_radius})")
+        raise bad_value(
+            "hessian",
+            np.asarray(hessian).tolist(),
+            f"must curve less than the tool (eigenvalues < 1/r = {1 / tool_radius})",
+        )
     return float(np.pi * pressure_gradient / np.sqrt(np.linalg.det(m)))
 
 
@@ -123,7 +126,8 @@ def fit_quadratic(depth, force) -> dict[str, float]:
         "rms_residual_N": rms,
         "rms_residual_relative": rms / float(np.sqrt(np.mean(f**2))),
         "max_relative_deviation": float(np.max(np.abs(residual[positive]) / f[positive]))
-        if positive.any() else 0.0,
+        if positive.any()
+        else 0.0,
     }
 
 

@@ -123,21 +123,41 @@ def _parts() -> dict[str, list[tuple[str, float, np.ndarray, np.ndarray]]]:
             ("arm tube", tube_mass, np.array([L / 2, 0, 0]), tube_inertia),
             ("joint-1 hub", hub_mass, np.zeros(3), hub_inertia),
             ("joint-2 bearing housing", hub_mass, np.array([L, 0, 0]), hub_inertia),
-            ("cylinder 1 rod end (pin at b)", CYLINDER_ROD_END_MASS,
-             np.array([B_MOUNT, 0, 0]), point),
-            ("cylinder 2 barrel (pin at l - n, centre D2/2 on)", CYLINDER_BARREL_MASS,
-             np.array([L - N_MOUNT + D_RETRACTED / 2, 0, 0]), barrel_inertia),
+            (
+                "cylinder 1 rod end (pin at b)",
+                CYLINDER_ROD_END_MASS,
+                np.array([B_MOUNT, 0, 0]),
+                point,
+            ),
+            (
+                "cylinder 2 barrel (pin at l - n, centre D2/2 on)",
+                CYLINDER_BARREL_MASS,
+                np.array([L - N_MOUNT + D_RETRACTED / 2, 0, 0]),
+                barrel_inertia,
+            ),
         ],
         "link2": [
             ("arm tube", tube_mass, np.array([L / 2, 0, 0]), tube_inertia),
-            ("cylinder 2 rod end (pin at m)", CYLINDER_ROD_END_MASS,
-             np.array([M_MOUNT, 0, 0]), point),
-            ("vertical (z) cylinder", z_cylinder[2], np.array([L, 0, 0]),
-             _cylinder_z_inertia(z_cylinder[2], z_cylinder[0], z_cylinder[1])),
+            (
+                "cylinder 2 rod end (pin at m)",
+                CYLINDER_ROD_END_MASS,
+                np.array([M_MOUNT, 0, 0]),
+                point,
+            ),
+            (
+                "vertical (z) cylinder",
+                z_cylinder[2],
+                np.array([L, 0, 0]),
+                _cylinder_z_inertia(z_cylinder[2], z_cylinder[0], z_cylinder[1]),
+            ),
         ],
         "link3": [
-            ("piston rod and piston, steel", rod_mass,
-             np.array([0, 0, D_MIN + rod_len / 2]), _cylinder_z_inertia(rod_mass, rod_r, rod_len)),
+            (
+                "piston rod and piston, steel",
+                rod_mass,
+                np.array([0, 0, D_MIN + rod_len / 2]),
+                _cylinder_z_inertia(rod_mass, rod_r, rod_len),
+            ),
         ],
         "link4": [
             ("gripper", gripper[1], np.zeros(3), _box_inertia(gripper[1], gripper[0])),
@@ -211,8 +231,10 @@ def _link(name: str, parent: str | None, pose, note: str, visuals: list[str]) ->
 
 
 def _joint(name: str, kind: str, parent: str, child: str, limits, effort: float, note: str) -> str:
-    limit = "" if limits is None else (
-        f"<lower>{limits[0]:.12g}</lower><upper>{limits[1]:.12g}</upper>"
+    limit = (
+        ""
+        if limits is None
+        else (f"<lower>{limits[0]:.12g}</lower><upper>{limits[1]:.12g}</upper>")
     )
     return (
         f'  <joint name="{name}" type="{kind}">\n    <!-- {note} -->\n'
@@ -227,29 +249,56 @@ def make_sdf() -> str:
     tube_len, tube_w, tube_h, _ = ARM_TUBE
     hub_r, hub_len, _ = HUB
     links = [
-        _link("base", None, None,
-              "Frame 0 = B: the mounting point on the work plane, z up along joint 1. Welded "
-              "to the world by AddMango; massless because its mass never enters the dynamics.",
-              [_visual("column", (0, 0, D / 2), _cylinder(0.03, D), _DARK)]),
-        _link("link1", "base", (0, 0, D, 0, 0, 0),
-              "DH frame 1 at theta1 = 0: Tz(d) in base (Table 3 row 1).",
-              [_visual("arm", (L / 2, 0, 0), _box((tube_len, tube_w, tube_h)), _ALU),
-               _visual("hub1", (0, 0, 0), _cylinder(hub_r, hub_len), _DARK),
-               _visual("cylinder2_barrel", (L - N_MOUNT + D_RETRACTED / 2, 0.03, 0, 0,
-                                            np.pi / 2, 0), _cylinder(0.017, D_RETRACTED),
-                       _BLUE)]),
-        _link("link2", "link1", (L, 0, D, 0, 0, 0),
-              "DH frame 2 at theta2 = 0: Tx(l) Tz(d) in link1 (Table 3 row 2).",
-              [_visual("arm", (L / 2, 0, 0), _box((tube_len, tube_w, tube_h)), _ALU),
-               _visual("hub2", (0, 0, 0), _cylinder(hub_r, hub_len), _DARK),
-               _visual("z_cylinder", (L, 0, 0), _cylinder(0.02, 0.10), _BLUE)]),
-        _link("link3", "link2", (L, 0, 0, 0, 0, 0),
-              "DH frame 3 at d3 = 0: Tx(l) in link2 (Table 3 row 3); the piston rod.",
-              [_visual("rod", (0, 0, D_MIN / 2), _cylinder(0.005, abs(D_MIN)), _STEEL)]),
-        _link("link4", "link3", (0, 0, D_MIN, 0, 0, 0),
-              "DH frame 4 at theta4 = 0: Tz(d_min) in link3 (Table 3 row 4); the gripper. "
-              "Its origin is the gripper point of FK (16)-(18), where the grasp is made.",
-              [_visual("gripper", (0, 0, 0.01), _box((0.04, 0.04, 0.02)), _DARK)]),
+        _link(
+            "base",
+            None,
+            None,
+            "Frame 0 = B: the mounting point on the work plane, z up along joint 1. Welded "
+            "to the world by AddMango; massless because its mass never enters the dynamics.",
+            [_visual("column", (0, 0, D / 2), _cylinder(0.03, D), _DARK)],
+        ),
+        _link(
+            "link1",
+            "base",
+            (0, 0, D, 0, 0, 0),
+            "DH frame 1 at theta1 = 0: Tz(d) in base (Table 3 row 1).",
+            [
+                _visual("arm", (L / 2, 0, 0), _box((tube_len, tube_w, tube_h)), _ALU),
+                _visual("hub1", (0, 0, 0), _cylinder(hub_r, hub_len), _DARK),
+                _visual(
+                    "cylinder2_barrel",
+                    (L - N_MOUNT + D_RETRACTED / 2, 0.03, 0, 0, np.pi / 2, 0),
+                    _cylinder(0.017, D_RETRACTED),
+                    _BLUE,
+                ),
+            ],
+        ),
+        _link(
+            "link2",
+            "link1",
+            (L, 0, D, 0, 0, 0),
+            "DH frame 2 at theta2 = 0: Tx(l) Tz(d) in link1 (Table 3 row 2).",
+            [
+                _visual("arm", (L / 2, 0, 0), _box((tube_len, tube_w, tube_h)), _ALU),
+                _visual("hub2", (0, 0, 0), _cylinder(hub_r, hub_len), _DARK),
+                _visual("z_cylinder", (L, 0, 0), _cylinder(0.02, 0.10), _BLUE),
+            ],
+        ),
+        _link(
+            "link3",
+            "link2",
+            (L, 0, 0, 0, 0, 0),
+            "DH frame 3 at d3 = 0: Tx(l) in link2 (Table 3 row 3); the piston rod.",
+            [_visual("rod", (0, 0, D_MIN / 2), _cylinder(0.005, abs(D_MIN)), _STEEL)],
+        ),
+        _link(
+            "link4",
+            "link3",
+            (0, 0, D_MIN, 0, 0, 0),
+            "DH frame 4 at theta4 = 0: Tz(d_min) in link3 (Table 3 row 4); the gripper. "
+            "Its origin is the gripper point of FK (16)-(18), where the grasp is made.",
+            [_visual("gripper", (0, 0, 0.01), _box((0.04, 0.04, 0.02)), _DARK)],
+        ),
     ]
     names = ["base", "link1", "link2", "link3", "link4"]
     kinds = ["revolute", "revolute", "prismatic", "revolute"]
@@ -260,8 +309,15 @@ def make_sdf() -> str:
         "theta4, PASSIVE: effort 0 so Drake adds no actuator; the rod turns freely.",
     ]
     joints = [
-        _joint(f"joint{i}", kind, names[i - 1], names[i], JOINT_LIMITS[i - 1],
-               0.0 if i == 4 else ACTIVE_EFFORT_LIMIT, note)
+        _joint(
+            f"joint{i}",
+            kind,
+            names[i - 1],
+            names[i],
+            JOINT_LIMITS[i - 1],
+            0.0 if i == 4 else ACTIVE_EFFORT_LIMIT,
+            note,
+        )
         for i, (kind, note) in enumerate(zip(kinds, notes), start=1)
     ]
     header = f"""<?xml version="1.0"?>

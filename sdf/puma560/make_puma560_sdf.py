@@ -118,9 +118,9 @@ def _rot_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
-def _transform(R=np.eye(3), p=(0.0, 0.0, 0.0)) -> np.ndarray:
+def _transform(R=None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
     X = np.eye(4)
-    X[:3, :3] = R
+    X[:3, :3] = np.eye(3) if R is None else R
     X[:3, 3] = p
     return X
 
@@ -129,8 +129,11 @@ def table1_frames(q) -> list[np.ndarray]:
     """X_0i for i = 1..6 by the standard-DH product of Table 1."""
     X, frames = np.eye(4), []
     for (alpha, a, d), theta in zip(TABLE1, q):
-        X = X @ _transform(_rot_z(theta)) @ _transform(p=(a, 0, d)) @ _transform(
-            _rot_x(np.radians(alpha))
+        X = (
+            X
+            @ _transform(_rot_z(theta))
+            @ _transform(p=(a, 0, d))
+            @ _transform(_rot_x(np.radians(alpha)))
         )
         frames.append(X)
     return frames
@@ -140,8 +143,10 @@ def armstrong_frames(q) -> list[np.ndarray]:
     """X_0i for Armstrong's modified-DH frames on this arm's lengths."""
     X, frames = np.eye(4), []
     for (alpha, a, d), theta in zip(ARMSTRONG_MDH, q):
-        X = X @ _transform(_rot_x(np.radians(alpha)), (a, 0, 0)) @ _transform(
-            _rot_z(theta), (0, 0, d)
+        X = (
+            X
+            @ _transform(_rot_x(np.radians(alpha)), (a, 0, 0))
+            @ _transform(_rot_z(theta), (0, 0, d))
         )
         frames.append(X)
     return frames
@@ -207,8 +212,9 @@ def tool_inertial() -> tuple[float, float, float, float]:
         return np.sqrt(R**2 - r**2)
 
     def lens(f) -> float:  # ∫∫ f(r, z) 2πr dz dr over the lens, with f's z-antiderivative
-        return quad(lambda r: 2 * np.pi * r * (f(r, h) - f(r, h - w(r))), 0, a, epsabs=0,
-                    epsrel=1e-13)[0]
+        return quad(
+            lambda r: 2 * np.pi * r * (f(r, h) - f(r, h - w(r))), 0, a, epsabs=0, epsrel=1e-13
+        )[0]
 
     v_lens = lens(lambda r, z: z)
     z1_lens = lens(lambda r, z: z**2 / 2)
@@ -253,8 +259,14 @@ _FOREARM_XY = _W[2][:3, 3]
 _WRIST = _W[3][:3, 3]
 _FLANGE = _W[5][:3, 3]
 VISUALS = [
-    (0, "pedestal", "cylinder", (0.1, FLOOR_BELOW_SHOULDER - 0.2), "z",
-     (0, 0, -0.2 - (FLOOR_BELOW_SHOULDER - 0.2) / 2)),
+    (
+        0,
+        "pedestal",
+        "cylinder",
+        (0.1, FLOOR_BELOW_SHOULDER - 0.2),
+        "z",
+        (0, 0, -0.2 - (FLOOR_BELOW_SHOULDER - 0.2) / 2),
+    ),
     (0, "floor_plate", "box", (0.4, 0.4, 0.02), "z", (0, 0, -FLOOR_BELOW_SHOULDER + 0.01)),
     (1, "trunk", "cylinder", (0.09, 0.2), "z", (0, 0, -0.1)),
     (1, "shoulder", "cylinder", (0.09, 0.14), "y", (0, 0.0, 0)),
@@ -265,8 +277,15 @@ VISUALS = [
     (5, "wrist_bend", "cylinder", (0.03, 0.07), "y", tuple(_WRIST)),
     (6, "flange", "cylinder", (0.03, 0.02), "z", (_FLANGE[0], _FLANGE[1], _FLANGE[2] - 0.01)),
 ]
-_COLORS = ["0.35 0.35 0.38 1", "0.85 0.85 0.8 1", "0.85 0.85 0.8 1", "0.85 0.85 0.8 1",
-           "0.3 0.3 0.3 1", "0.3 0.3 0.3 1", "0.6 0.6 0.65 1"]
+_COLORS = [
+    "0.35 0.35 0.38 1",
+    "0.85 0.85 0.8 1",
+    "0.85 0.85 0.8 1",
+    "0.85 0.85 0.8 1",
+    "0.3 0.3 0.3 1",
+    "0.3 0.3 0.3 1",
+    "0.6 0.6 0.65 1",
+]
 
 
 def _geometry(shape: str, size) -> str:
@@ -369,8 +388,14 @@ def make_sdf() -> str:
          geometry here: the contact module registers the ball with its contact properties in
          code. -->
     <pose relative_to="link6"/>
-{_inertial(m_tool, (0, 0, z_tool), (i_transverse, i_transverse, i_axial),
-           "tool inertia about its CoM on the tool axis")}
+{
+        _inertial(
+            m_tool,
+            (0, 0, z_tool),
+            (i_transverse, i_transverse, i_axial),
+            "tool inertia about its CoM on the tool axis",
+        )
+    }
     <visual name="tool_cylinder">
       <pose>0 0 {TOOL_CYLINDER_LENGTH / 2:g} 0 0 0</pose>
       <geometry>{_geometry("cylinder", (TOOL_CYLINDER_RADIUS, TOOL_CYLINDER_LENGTH))}</geometry>

@@ -30,7 +30,6 @@ tool held at a depth, with either model, with or without bone.
 
 import functools
 from dataclasses import dataclass, replace
-from typing import Optional
 
 import numpy as np
 from pydrake.geometry import HydroelasticContactRepresentation, Sphere
@@ -65,7 +64,7 @@ _PROBE_TOOL_MASS = 1.0e6
 class ContactParameters:
     """What AddTissue gives Drake: tissue modulus [Pa] (None for Kelvin–Voigt) and τ [s]."""
 
-    modulus: Optional[float]
+    modulus: float | None
     relaxation_time: float
 
 
@@ -85,7 +84,7 @@ def _build_probe(
     tool_radius: float,
     depth: float,
     register,
-    at: Optional[tuple] = None,
+    at: tuple | None = None,
 ) -> _Probe:
     """A plant with the tissue (via `register(plant)`) and a heavy tool sphere on a prismatic
     joint along the surface normal ν, its centre at p_S + ν·(r − depth)."""
@@ -182,7 +181,7 @@ def calibrate_hydroelastic_modulus(
     tool_radius: float,
     depth: float,
     stiffness: float,
-    config: Optional[ContactConfig] = None,
+    config: ContactConfig | None = None,
 ) -> float:
     """Hydroelastic modulus E [Pa] whose static normal force at `depth` [m] is stiffness·depth.
 
@@ -205,7 +204,7 @@ def calibrate_hydroelastic_relaxation_time(
     depth: float,
     stiffness: float,
     damping: float,
-    config: Optional[ContactConfig] = None,
+    config: ContactConfig | None = None,
 ) -> float:
     """Tissue relaxation time τ [s] giving normal damping `damping` [N·s/m] at `depth` [m].
 
@@ -240,7 +239,7 @@ def static_normal_force(
     depth: float,
     *,
     tool_radius: float = TOOL_SPHERE_RADIUS,
-    at: Optional[tuple] = None,
+    at: tuple | None = None,
     include_friction: bool = False,
 ) -> float:
     """Normal force [N] on a still tool sphere held `depth` [m] deep, from the plant's contact

@@ -5,7 +5,6 @@
 """
 
 from dataclasses import dataclass
-from typing import Optional
 
 from workbench.errors import WorkbenchInputError, bad_value
 
@@ -41,7 +40,7 @@ class ContactConfig:
 
     # Soft-tissue thickness over rigid bone [m]; None = tissue of unbounded thickness
     # (the two interaction models of §1.2.4).
-    tissue_thickness: Optional[float] = None
+    tissue_thickness: float | None = None
 
     # How much stiffer bone is than tissue [-]: bone point stiffness (Kelvin–Voigt) or bone
     # pressure gradient (hydroelastic) = factor × the tissue's.

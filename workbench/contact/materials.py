@@ -15,7 +15,6 @@ stiffness is raised so the series value is exactly c; its relaxation time is 0, 
 """
 
 from dataclasses import dataclass
-from typing import Optional
 
 from pydrake.geometry import (
     AddCompliantHydroelasticProperties,
@@ -73,9 +72,9 @@ def soft_properties(
     config: ContactConfig,
     *,
     relaxation_time: float,
-    modulus: Optional[float] = None,
-    point_stiffness: Optional[float] = None,
-    resolution_hint: Optional[float] = None,
+    modulus: float | None = None,
+    point_stiffness: float | None = None,
+    resolution_hint: float | None = None,
 ) -> ProximityProperties:
     """Tissue or bone: compliant hydroelastic with `modulus` [Pa], or point contact whose
     series stiffness with the tool is `point_stiffness` [N/m]; relaxation time [s]."""
@@ -125,7 +124,7 @@ def tissue_shape(surface: Surface, config: ContactConfig) -> SoftShape:
     return SoftShape(Mesh(str(path)), RigidTransform(), 2.0 / thickness)
 
 
-def bone_shape(surface: Surface, config: ContactConfig) -> Optional[SoftShape]:
+def bone_shape(surface: Surface, config: ContactConfig) -> SoftShape | None:
     """The bone body nested in the tissue, or None for tissue of unbounded thickness."""
     t = config.tissue_thickness
     if t is None:
@@ -157,7 +156,7 @@ def RegisterSoftCollision(
     surface: Surface,
     config: ContactConfig,
     *,
-    modulus: Optional[float],
+    modulus: float | None,
     relaxation_time: float,
     body=None,
 ) -> tuple:

@@ -66,8 +66,11 @@ def slab_vertices_and_tetrahedra(
     layers = [Z_top, Z_top - 0.5 * thickness, Z_top - thickness]
     nx, ny, nk = len(xs), len(ys), len(layers)
     vertices = np.stack(
-        [np.broadcast_to(X[..., None], (nx, ny, nk)), np.broadcast_to(Y[..., None], (nx, ny, nk)),
-         np.stack(layers, axis=-1)],
+        [
+            np.broadcast_to(X[..., None], (nx, ny, nk)),
+            np.broadcast_to(Y[..., None], (nx, ny, nk)),
+            np.stack(layers, axis=-1),
+        ],
         axis=-1,
     ).reshape(-1, 3)
 
@@ -98,8 +101,12 @@ def slab_vertices_and_tetrahedra(
 def boundary_vertex_mask(num_vertices: int, tetrahedra: np.ndarray) -> np.ndarray:
     """True for vertices on a boundary face (a triangle used by exactly one tetrahedron)."""
     faces = np.concatenate(
-        [tetrahedra[:, [0, 1, 2]], tetrahedra[:, [0, 1, 3]], tetrahedra[:, [0, 2, 3]],
-         tetrahedra[:, [1, 2, 3]]]
+        [
+            tetrahedra[:, [0, 1, 2]],
+            tetrahedra[:, [0, 1, 3]],
+            tetrahedra[:, [0, 2, 3]],
+            tetrahedra[:, [1, 2, 3]],
+        ]
     )
     faces = np.sort(faces, axis=1)
     unique, counts = np.unique(faces, axis=0, return_counts=True)
@@ -122,8 +129,13 @@ def zsurface_slab_vtk(
     if path.exists():
         return path
     vertices, tets = slab_vertices_and_tetrahedra(surface, thickness, spacing, top_offset)
-    lines = ["# vtk DataFile Version 3.0", "workbench zSurface slab", "ASCII",
-             "DATASET UNSTRUCTURED_GRID", f"POINTS {len(vertices)} double"]
+    lines = [
+        "# vtk DataFile Version 3.0",
+        "workbench zSurface slab",
+        "ASCII",
+        "DATASET UNSTRUCTURED_GRID",
+        f"POINTS {len(vertices)} double",
+    ]
     lines += [f"{x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices]
     lines.append(f"CELLS {len(tets)} {5 * len(tets)}")
     lines += [f"4 {a} {b} {c} {d}" for a, b, c, d in tets]

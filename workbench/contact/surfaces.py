@@ -44,9 +44,7 @@ class SphereSurface:
             raise bad_value("alpha", float(bad), "must lie in [-pi/2, pi/2] rad")
         sin_alpha = np.sin(alpha)
         offset = np.stack(
-            np.broadcast_arrays(
-                sin_alpha * np.cos(beta), sin_alpha * np.sin(beta), np.cos(alpha)
-            ),
+            np.broadcast_arrays(sin_alpha * np.cos(beta), sin_alpha * np.sin(beta), np.cos(alpha)),
             axis=-1,
         )
         return self.p_WC + self.radius * offset

@@ -29,7 +29,6 @@ The stand under the sphere is visual only, so it can never touch the tool.
 """
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 from pydrake.geometry import Cylinder, GeometryId, Mesh, Sphere
@@ -61,8 +60,8 @@ class TissueHandles:
     """
 
     tissue: GeometryId
-    bone: Optional[GeometryId]
-    modulus: Optional[float]
+    bone: GeometryId | None
+    modulus: float | None
     relaxation_time: float
 
 
@@ -114,7 +113,10 @@ def AddTissue(
     carrier = world if body is None else body
     if isinstance(surface, SphereSurface):
         plant.RegisterVisualGeometry(
-            carrier, RigidTransform(surface.p_WC), Sphere(surface.radius), "tissue_visual",
+            carrier,
+            RigidTransform(surface.p_WC),
+            Sphere(surface.radius),
+            "tissue_visual",
             _SKIN_RGBA,
         )
         stand_height = surface.p_WC[2] - surface.radius
@@ -128,8 +130,11 @@ def AddTissue(
             )
     else:
         plant.RegisterVisualGeometry(
-            carrier, RigidTransform(), Mesh(str(zsurface_visual_obj(surface, config.slab_spacing))),
-            "tissue_visual", _SKIN_RGBA,
+            carrier,
+            RigidTransform(),
+            Mesh(str(zsurface_visual_obj(surface, config.slab_spacing))),
+            "tissue_visual",
+            _SKIN_RGBA,
         )
     return TissueHandles(tissue_id, bone_id, parameters.modulus, parameters.relaxation_time)
 

@@ -153,17 +153,25 @@ def _pairs(x, parameter: str, unit: str) -> np.ndarray:
 
 def link_transforms(theta1, theta2, d3, theta4=0.0) -> list[np.ndarray]:
     """The four ^{i−1}_iT of Table 3 (modified DH: Rx(α)·Tx(a)·Rz(θ)·Tz(d)), scalars only."""
-    rows = ((0.0, 0.0, D, theta1), (0.0, L, D, theta2), (0.0, L, d3, 0.0),
-            (0.0, 0.0, D_MIN, theta4))
+    rows = (
+        (0.0, 0.0, D, theta1),
+        (0.0, L, D, theta2),
+        (0.0, L, d3, 0.0),
+        (0.0, 0.0, D_MIN, theta4),
+    )
     out = []
     for alpha, a, d, theta in rows:
         ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-        out.append(np.array([
-            [ct, -st, 0.0, a],
-            [st * ca, ct * ca, -sa, -d * sa],
-            [st * sa, ct * sa, ca, d * ca],
-            [0.0, 0.0, 0.0, 1.0],
-        ]))
+        out.append(
+            np.array(
+                [
+                    [ct, -st, 0.0, a],
+                    [st * ca, ct * ca, -sa, -d * sa],
+                    [st * sa, ct * sa, ca, d * ca],
+                    [0.0, 0.0, 0.0, 1.0],
+                ]
+            )
+        )
     return out
 
 
@@ -173,13 +181,20 @@ def forward_kinematics(theta1, theta2, d3, theta4=0.0) -> tuple[np.ndarray, np.n
     Inputs broadcast against each other; angles in rad, d3 in m.
     """
     theta1, theta2, d3, theta4 = np.broadcast_arrays(
-        *(_finite(x, name) for x, name in
-          ((theta1, "theta1"), (theta2, "theta2"), (d3, "d3"), (theta4, "theta4")))
+        *(
+            _finite(x, name)
+            for x, name in ((theta1, "theta1"), (theta2, "theta2"), (d3, "d3"), (theta4, "theta4"))
+        )
     )
     t12 = theta1 + theta2
-    p = np.stack([L * np.cos(theta1) + L * np.cos(t12),
-                  L * np.sin(theta1) + L * np.sin(t12),
-                  d3 + 2.0 * D + D_MIN], axis=-1)
+    p = np.stack(
+        [
+            L * np.cos(theta1) + L * np.cos(t12),
+            L * np.sin(theta1) + L * np.sin(t12),
+            d3 + 2.0 * D + D_MIN,
+        ],
+        axis=-1,
+    )
     return p, t12 + theta4
 
 
@@ -294,8 +309,9 @@ def _why_outside(p, theta, inside, bounds, elbow) -> str:
         if angle * elbow < 0.0:
             why = f"the mirror branch: cylinder {j + 1} hinged on the other side"
         else:
-            why = (f"it needs stroke q{j + 1} = {q[j] * 1e3:.4g} mm, allowed "
-                   f"[0, {STROKE * 1e3:g}] mm")
+            why = (
+                f"it needs stroke q{j + 1} = {q[j] * 1e3:.4g} mm, allowed [0, {STROKE * 1e3:g}] mm"
+            )
         reasons.append(
             f"θ{j + 1} = {angle / _DEG:.4g}° is outside its range [{bounds[j, 0] / _DEG:.4g}°, "
             f"{bounds[j, 1] / _DEG:.4g}°] ({why})"
@@ -337,7 +353,8 @@ def joint_angles(q, *, elbow: int = +1, mode=(1, 1)) -> np.ndarray:
         j = int(index[-1])
         lo, hi = np.abs(k - p) - RETRACTED, k + p - RETRACTED
         raise bad_value(
-            f"q{j + 1}", float(q[index]),
+            f"q{j + 1}",
+            float(q[index]),
             f"cylinder {j + 1} closes its triangle only for strokes in [{lo[j]:.6g}, {hi[j]:.6g}] "
             "m (h between |k − p| and k + p)",
         )
@@ -377,7 +394,8 @@ def solve_mount(
     diff_sq = sum_sq - 2.0 * kp  # (k − p)²
     if kp <= 0.0 or diff_sq < -1e-15:
         raise bad_value(
-            "theta_min, theta_max", (float(theta_min), float(theta_max)),
+            "theta_min, theta_max",
+            (float(theta_min), float(theta_max)),
             "no real mount: need cos θ_max > cos θ_min (the extended end at the smaller |θ|) and "
             f"h_min ≥ |k − p| (here (k − p)² = {diff_sq:.6g} m²)",
         )

@@ -105,9 +105,12 @@ REACH_MAX = _L + _A2
 THETA3_STRETCHED = _BETA
 """θ3 [rad] at which the elbow is stretched (elbow singularity), ≈ 92.69°."""
 
-JOINT_LIMITS = np.array(
-    [[-160, 160], [-225, 45], [-45, 225], [-110, 170], [-100, 100], [-266, 266]], dtype=float
-) * _DEG
+JOINT_LIMITS = (
+    np.array(
+        [[-160, 160], [-225, 45], [-45, 225], [-110, 170], [-100, 100], [-266, 266]], dtype=float
+    )
+    * _DEG
+)
 """(6, 2) joint ranges [rad] in this table's convention (see the module docstring)."""
 
 PAUL_TO_TABLE_OFFSET = np.array([0.0, 180.0, 180.0, 0.0, 0.0, 0.0]) * _DEG
@@ -399,11 +402,15 @@ def _pose_text(X: np.ndarray) -> str:
 
 def _why_out_of_reach(r: float, rho: float) -> str:
     if r < _D2 - REACH_TOL:
-        return (f"the wrist centre is {r:.6g} m from the joint-1 axis, closer than the "
-                f"shoulder offset d2 = {_D2} m")
+        return (
+            f"the wrist centre is {r:.6g} m from the joint-1 axis, closer than the "
+            f"shoulder offset d2 = {_D2} m"
+        )
     if not REACH_MIN - REACH_TOL <= rho <= REACH_MAX + REACH_TOL:
-        return (f"the wrist centre is {rho:.6g} m from the shoulder in the arm plane, outside "
-                f"the reach range [{REACH_MIN:.6g}, {REACH_MAX:.6g}] m")
+        return (
+            f"the wrist centre is {rho:.6g} m from the shoulder in the arm plane, outside "
+            f"the reach range [{REACH_MIN:.6g}, {REACH_MAX:.6g}] m"
+        )
     return f"no branch passed the forward-kinematics check (tolerance {VERIFY_TOL})"
 
 

@@ -198,7 +198,9 @@ def follow_the_leader_rates(
     """
     lengths = _check_lengths(link_lengths)
     s_tip = np.atleast_1d(np.asarray(s_tip, dtype=float))
-    rates = [np.broadcast_to(np.asarray(x, dtype=float), s_tip.shape) for x in (s_tip_dot, s_tip_ddot)]
+    rates = [
+        np.broadcast_to(np.asarray(x, dtype=float), s_tip.shape) for x in (s_tip_dot, s_tip_ddot)
+    ]
     solution = follow_the_leader(path, s_tip, lengths)
     s = solution.arc_lengths
     p = solution.joint_positions

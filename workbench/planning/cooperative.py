@@ -210,21 +210,26 @@ def _check_inputs(body_path, grasps, bases, times, elbows, robot_names):
         for j in range(i):
             if np.linalg.norm(grasps[i].translation() - grasps[j].translation()) < 1e-6:
                 raise bad_value(
-                    "grasps", [g.translation().tolist() for g in grasps],
+                    "grasps",
+                    [g.translation().tolist() for g in grasps],
                     f"grasps {j} and {i} are the same point: two grippers cannot hold it",
                 )
     times = np.asarray(times, dtype=float)
-    if times.ndim != 1 or times.size < 2 or not np.all(np.isfinite(times)) or np.any(
-        np.diff(times) <= 0
+    if (
+        times.ndim != 1
+        or times.size < 2
+        or not np.all(np.isfinite(times))
+        or np.any(np.diff(times) <= 0)
     ):
-        raise bad_value("times", times.shape if times.size > 6 else times,
-                        "need ≥ 2 finite, strictly increasing sample times [s]")
+        raise bad_value(
+            "times",
+            times.shape if times.size > 6 else times,
+            "need ≥ 2 finite, strictly increasing sample times [s]",
+        )
     elbows = (1,) * n if elbows is None else tuple(elbows)
     if len(elbows) != n or any(e not in (1, -1) or isinstance(e, bool) for e in elbows):
         raise bad_value("elbows", elbows, f"need {n} signs, each +1 or −1")
-    names = tuple(f"mango{i + 1}" for i in range(n)) if robot_names is None else tuple(
-        robot_names
-    )
+    names = tuple(f"mango{i + 1}" for i in range(n)) if robot_names is None else tuple(robot_names)
     if len(names) != n:
         raise bad_value("robot_names", robot_names, f"need {n} names")
     return grasps, list(bases), times, elbows, names
@@ -334,7 +339,8 @@ def plan_cooperative_carry(
             _robot_references(name, X_SB, X_GQ, elbow, times[:1], X_SG0, v0, w0, True)
         except WorkbenchInputError as error:
             raise bad_value(
-                "grasps", [g.translation().tolist() for g in grasps],
+                "grasps",
+                [g.translation().tolist() for g in grasps],
                 f"the robots cannot reach their grasp points together: {error}",
             ) from None
     X_SG, v_SG, w_SG, _ = body_path.sample(times)
@@ -347,9 +353,19 @@ def plan_cooperative_carry(
     stroke_rates = mango.moment_arms(theta[..., :2]) * theta_dot[..., :2]
     _check_strokes(strokes, names, times)
     return CooperativePlan(
-        times=times, X_SG=X_SG, robot_names=names, bases=tuple(bases), grasps=tuple(grasps),
-        elbows=elbows, p_B=p_B, yaw_B=yaw_B, v_B=v_B, theta=theta, theta_dot=theta_dot,
-        strokes=strokes, stroke_rates=stroke_rates,
+        times=times,
+        X_SG=X_SG,
+        robot_names=names,
+        bases=tuple(bases),
+        grasps=tuple(grasps),
+        elbows=elbows,
+        p_B=p_B,
+        yaw_B=yaw_B,
+        v_B=v_B,
+        theta=theta,
+        theta_dot=theta_dot,
+        strokes=strokes,
+        stroke_rates=stroke_rates,
     )
 
 

@@ -337,8 +337,12 @@ def link_wall_distances(joints: np.ndarray, tunnel_or_walls) -> np.ndarray:
         _cross(b - a, p - a) * _cross(b - a, q - a) < 0
     )
     nearest = np.minimum.reduce(
-        [_point_segment(p, a, b), _point_segment(q, a, b), _point_segment(a, p, q),
-         _point_segment(b, p, q)]
+        [
+            _point_segment(p, a, b),
+            _point_segment(q, a, b),
+            _point_segment(a, p, q),
+            _point_segment(b, p, q),
+        ]
     )
     distance = np.where(crossing, 0.0, nearest).min(axis=1)  # (T, walls)
     return distance.min(axis=1), distance.argmin(axis=1)
@@ -368,8 +372,7 @@ def _arm_motion_verdict(path, lengths, walls, s_start: float, s_mouth: float) ->
         name, i = walls[nearest_wall[worst]][:2]
         if clearance[worst] <= 0.0:
             return (
-                f"a link touches tunnel.{name} segment {i} with the tip at s = "
-                f"{s_tip[worst]:.4g} m"
+                f"a link touches tunnel.{name} segment {i} with the tip at s = {s_tip[worst]:.4g} m"
             )
         drift = float(np.abs(np.diff(solution.arc_lengths, axis=0)).max())
         if clearance[worst] > drift:

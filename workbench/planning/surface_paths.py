@@ -18,7 +18,6 @@ the drives track. Here:
   for a `TrajectorySource` giving the PD's desired state [φ*, φ̇*].
 """
 
-
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -98,8 +97,11 @@ class SurfacePathConfig:
             if not (math.isfinite(value) and value > 0.0):
                 raise bad_value(f"path.{name}", value, "a finite value > 0")
         if self.sample_period > min(self.approach_time, self.traverse_time) / 4:
-            raise bad_value("path.sample_period", self.sample_period,
-                            "at most a quarter of path.approach_time and path.traverse_time")
+            raise bad_value(
+                "path.sample_period",
+                self.sample_period,
+                "at most a quarter of path.approach_time and path.traverse_time",
+            )
         if not math.isfinite(self.arc_azimuth):
             raise bad_value("path.arc_azimuth", self.arc_azimuth, "a finite angle [rad]")
         if not 0.0 < self.arc_angle <= math.pi:

@@ -34,9 +34,9 @@ import numpy as np
 
 from workbench.errors import bad_value
 from workbench.planning.tunnel import (
+    Quantity,
     TunnelConfig,
     check_tunnel,
-    Quantity,
     point_segment_distance,
     segment_segment_distance,
     wall_distance,

@@ -22,7 +22,6 @@ radius limits (r > l/2, and the ones the digest leaves implicit) belong to the p
 `workbench.planning.tangent_arc`.
 """
 
-
 from dataclasses import dataclass, field
 from pathlib import Path
 

@@ -59,7 +59,8 @@ class ChildProcess:
         up_r, up_w = os.pipe()
         self.process = subprocess.Popen(
             [sys.executable, "-c", _BOOTSTRAP, str(down_r), str(up_w)],
-            pass_fds=(down_r, up_w), stdin=subprocess.DEVNULL,
+            pass_fds=(down_r, up_w),
+            stdin=subprocess.DEVNULL,
         )
         os.close(down_r)
         os.close(up_w)

@@ -101,8 +101,13 @@ def run_sweep(
                 raise bad_value(name, value, "a parameter that is either fixed or swept, not both")
         cases = [type(c)(c.index, c.id, {**c.params, **fixed}) for c in cases]
     param_names = tuple(space.names) + tuple(fixed or ())
-    runner = make_executor(executor, workers=workers, dask=dask,
-                           max_tasks_per_child=max_tasks_per_child, start_method=start_method)
+    runner = make_executor(
+        executor,
+        workers=workers,
+        dask=dask,
+        max_tasks_per_child=max_tasks_per_child,
+        start_method=start_method,
+    )
 
     series_dir = None
     if out_dir is not None:
@@ -170,8 +175,9 @@ def make_executor(
             raise bad_value("workers", workers, f"unset or equal to the N of executor {executor!r}")
         workers = n
     if start_method not in START_METHODS:
-        raise bad_value("start_method", start_method,
-                        f"one of {START_METHODS} (fork is unsafe with pydrake)")
+        raise bad_value(
+            "start_method", start_method, f"one of {START_METHODS} (fork is unsafe with pydrake)"
+        )
     return ProcessExecutor(workers or os.cpu_count() or 1, max_tasks_per_child, start_method)
 
 

@@ -61,8 +61,12 @@ class ProcessExecutor:
 
     name = "process"
 
-    def __init__(self, workers: int | None = None, max_tasks_per_child: int | None = 20,
-                 start_method: str = "spawn"):
+    def __init__(
+        self,
+        workers: int | None = None,
+        max_tasks_per_child: int | None = 20,
+        start_method: str = "spawn",
+    ):
         self.workers = workers or os.cpu_count() or 1
         self.max_tasks_per_child = max_tasks_per_child
         self.start_method = start_method
@@ -179,8 +183,12 @@ class DaskExecutor:
 
     name = "dask"
 
-    def __init__(self, address: str, max_tasks_per_child: int | None = 20,
-                 connect_timeout: float = DASK_CONNECT_TIMEOUT_S):
+    def __init__(
+        self,
+        address: str,
+        max_tasks_per_child: int | None = 20,
+        connect_timeout: float = DASK_CONNECT_TIMEOUT_S,
+    ):
         self.address = address
         self.max_tasks_per_child = max_tasks_per_child
         self.connect_timeout = connect_timeout
@@ -191,24 +199,33 @@ class DaskExecutor:
         cluster = None
         if self.address.startswith("local:"):
             cluster = LocalCluster(
-                n_workers=int(self.address.split(":", 1)[1]), threads_per_worker=1,
-                processes=False, dashboard_address=None, silence_logs=logging.CRITICAL,
+                n_workers=int(self.address.split(":", 1)[1]),
+                threads_per_worker=1,
+                processes=False,
+                dashboard_address=None,
+                silence_logs=logging.CRITICAL,
             )
             client = Client(cluster)
         else:
             check_scheduler(self.address, self.connect_timeout)
             try:
                 client = Client(self.address, timeout=self.connect_timeout)
-            except (OSError, asyncio.TimeoutError) as exc:  # it went away since the probe
+            except (TimeoutError, OSError) as exc:  # it went away since the probe
                 raise _unreachable(self.address, self.connect_timeout) from exc
         prefix = f"workbench-sweep-{uuid.uuid4().hex[:12]}"
         try:
             by_key = {}
             futures = []
             for case in cases:
-                fut = client.submit(run_in_child, fn, case.index, case.params,
-                                    self.max_tasks_per_child, key=f"{prefix}-{case.index}",
-                                    pure=False)
+                fut = client.submit(
+                    run_in_child,
+                    fn,
+                    case.index,
+                    case.params,
+                    self.max_tasks_per_child,
+                    key=f"{prefix}-{case.index}",
+                    pure=False,
+                )
                 by_key[fut.key] = case
                 futures.append(fut)
             for fut in as_completed(futures):
@@ -263,14 +280,16 @@ def check_scheduler(address: str, timeout: float = DASK_CONNECT_TIMEOUT_S) -> di
     if not isinstance(info, dict):
         raise _unreachable(address, timeout) from outcome.get("error")
     if info.get("type") in ("Worker", "Nanny"):  # a worker's own port, not its scheduler's
-        raise bad_value("dask", address,
-                        f"a Dask scheduler's address; a Dask {info['type']} answered there")
+        raise bad_value(
+            "dask", address, f"a Dask scheduler's address; a Dask {info['type']} answered there"
+        )
     return info
 
 
 def _unreachable(address: str, timeout: float) -> WorkbenchInputError:
     return bad_value(
-        "dask", address,
+        "dask",
+        address,
         f"no Dask scheduler answered at this address (waited up to {timeout:g} s) — start one "
         "(`dask scheduler`, then `dask worker ADDRESS` on each machine), check the host and "
         "port, or use 'local:N'",

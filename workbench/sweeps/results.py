@@ -27,7 +27,11 @@ STATUSES = ("ok", "error", "diverged")
 # Phrases in Drake's RuntimeError messages when an integrator or contact solver gives up
 # (e.g. "The SAP solver failed to converge", "discrete update solver failed to converge").
 _DIVERGENCE_PHRASES = (
-    "failed to converge", "did not converge", "diverg", "step size", "minimum step",
+    "failed to converge",
+    "did not converge",
+    "diverg",
+    "step size",
+    "minimum step",
 )
 
 
@@ -53,8 +57,14 @@ class CaseResult:
 def run_case(fn: Callable, index: int, params: dict) -> dict:
     """Runs `fn(params)` and returns a plain record; never raises for a case's own failure."""
     start = time.perf_counter()
-    record = {"index": index, "metrics": {}, "series": None, "status": "ok", "error": "",
-              "traceback": ""}
+    record = {
+        "index": index,
+        "metrics": {},
+        "series": None,
+        "status": "ok",
+        "error": "",
+        "traceback": "",
+    }
     try:
         out = fn(dict(params))
         metrics, series = _split_result(out)
@@ -75,9 +85,17 @@ def run_case(fn: Callable, index: int, params: dict) -> dict:
 
 def died_record(index: int, message: str) -> dict:
     """The record of a case whose process died before reporting (e.g. a segfault)."""
-    return {"index": index, "metrics": {}, "series": None, "status": "error",
-            "error": message, "traceback": "", "wall_time_s": math.nan, "pid": None,
-            "host": ""}
+    return {
+        "index": index,
+        "metrics": {},
+        "series": None,
+        "status": "error",
+        "error": message,
+        "traceback": "",
+        "wall_time_s": math.nan,
+        "pid": None,
+        "host": "",
+    }
 
 
 def one_line(exc: BaseException, limit: int = 300) -> str:
@@ -243,9 +261,16 @@ def _as_float(v) -> float:
 
 def make_record(case: Case, raw: dict) -> CaseRecord:
     return CaseRecord(
-        index=case.index, id=case.id, params=case.params, metrics=raw["metrics"],
-        status=raw["status"], error=raw["error"], wall_time_s=raw["wall_time_s"],
-        series=raw["series"], traceback=raw.get("traceback", ""), pid=raw.get("pid"),
+        index=case.index,
+        id=case.id,
+        params=case.params,
+        metrics=raw["metrics"],
+        status=raw["status"],
+        error=raw["error"],
+        wall_time_s=raw["wall_time_s"],
+        series=raw["series"],
+        traceback=raw.get("traceback", ""),
+        pid=raw.get("pid"),
         host=raw.get("host", ""),
     )
 
@@ -272,25 +297,38 @@ def format_cell(v) -> str:
     if isinstance(v, np.ndarray):
         return json.dumps(v.tolist())
     if isinstance(v, (list, tuple)):
-        return json.dumps([x.tolist() if isinstance(x, np.ndarray) else x for x in v],
-                          default=lambda x: x.item())
+        return json.dumps(
+            [x.tolist() if isinstance(x, np.ndarray) else x for x in v], default=lambda x: x.item()
+        )
     return str(v)
 
 
 def write_cases_csv(path: Path, result: SweepResult) -> None:
     """One row per case in declared order: index, id, parameters, metrics, status, error, time."""
-    header = ["index", "id", *result.param_names, *result.metric_names,
-              "status", "error", "wall_time_s"]
+    header = [
+        "index",
+        "id",
+        *result.param_names,
+        *result.metric_names,
+        "status",
+        "error",
+        "wall_time_s",
+    ]
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(header)
         for r in result.records:
-            writer.writerow([
-                r.index, r.id,
-                *(format_cell(r.params[n]) for n in result.param_names),
-                *(format_cell(r.metrics.get(n)) for n in result.metric_names),
-                r.status, r.error, f"{r.wall_time_s:.6f}",
-            ])
+            writer.writerow(
+                [
+                    r.index,
+                    r.id,
+                    *(format_cell(r.params[n]) for n in result.param_names),
+                    *(format_cell(r.metrics.get(n)) for n in result.metric_names),
+                    r.status,
+                    r.error,
+                    f"{r.wall_time_s:.6f}",
+                ]
+            )
 
 
 def write_series_csv(path: Path, series: dict[str, np.ndarray]) -> None:

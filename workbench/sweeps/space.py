@@ -96,8 +96,11 @@ class Grid(ParameterSpace):
             check_name(name)
             # A str, dict or set has a length but is no ordered list of values (a set's order
             # even changes between interpreters), and a 0-d array has no length at all.
-            if (isinstance(vals, (str, bytes, Mapping, set, frozenset))
-                    or not hasattr(vals, "__len__") or getattr(vals, "ndim", 1) == 0):
+            if (
+                isinstance(vals, (str, bytes, Mapping, set, frozenset))
+                or not hasattr(vals, "__len__")
+                or getattr(vals, "ndim", 1) == 0
+            ):
                 raise bad_value(name, vals, "a list of values to sweep (wrap one value in [ ])")
             vals = list(vals)
             if not vals:
@@ -139,8 +142,9 @@ class CaseList(ParameterSpace):
             check_name(name)
         for i, c in enumerate(cases):
             if tuple(c) != names:
-                raise bad_value(f"cases[{i}]", sorted(c),
-                                f"the same parameters as cases[0]: {list(names)}")
+                raise bad_value(
+                    f"cases[{i}]", sorted(c), f"the same parameters as cases[0]: {list(names)}"
+                )
             for name, v in c.items():
                 check_value(name, v)
         if ids is not None:
@@ -261,8 +265,10 @@ def _check_distribution(name: str, dist) -> None:
             check_value(name, v)
         return
     lo, hi = dist.low, dist.high
-    numbers = all(isinstance(b, (int, float, np.integer, np.floating))
-                  and not isinstance(b, (bool, np.bool_)) for b in (lo, hi))
+    numbers = all(
+        isinstance(b, (int, float, np.integer, np.floating)) and not isinstance(b, (bool, np.bool_))
+        for b in (lo, hi)
+    )
     if not (numbers and np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
         raise bad_value(name, dist, "finite bounds with low ≤ high")
     if isinstance(dist, LogUniform) and lo <= 0:
@@ -295,11 +301,11 @@ class Product(ParameterSpace):
 def check_name(name) -> None:
     """A parameter name is an identifier-like string that no cases.csv column uses."""
     if not isinstance(name, str) or not _NAME_RE.match(name):
-        raise bad_value("parameter name", name,
-                        "a string of letters, digits, _ and . (not first)")
+        raise bad_value("parameter name", name, "a string of letters, digits, _ and . (not first)")
     if name in RESERVED_NAMES:
-        raise bad_value("parameter name", name,
-                        f"a name other than the cases.csv columns {RESERVED_NAMES}")
+        raise bad_value(
+            "parameter name", name, f"a name other than the cases.csv columns {RESERVED_NAMES}"
+        )
 
 
 def check_value(name: str, value) -> None:

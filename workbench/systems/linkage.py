@@ -77,15 +77,21 @@ class CylinderLinkage(LeafSystem):
         self._joint_state = self.DeclareVectorInputPort(name="joint_state", size=2 * n)
         self._cylinder_force = self.DeclareVectorInputPort(name="cylinder_force", size=n)
         self.DeclareVectorOutputPort(
-            name="stroke", size=n, calc=self._CalcStroke,
+            name="stroke",
+            size=n,
+            calc=self._CalcStroke,
             prerequisites_of_calc={self._joint_state.ticket()},
         )
         self.DeclareVectorOutputPort(
-            name="stroke_velocity", size=n, calc=self._CalcStrokeVelocity,
+            name="stroke_velocity",
+            size=n,
+            calc=self._CalcStrokeVelocity,
             prerequisites_of_calc={self._joint_state.ticket()},
         )
         self.DeclareVectorOutputPort(
-            name="joint_torque", size=n, calc=self._CalcJointTorque,
+            name="joint_torque",
+            size=n,
+            calc=self._CalcJointTorque,
             prerequisites_of_calc={self._joint_state.ticket(), self._cylinder_force.ticket()},
         )
 
@@ -105,8 +111,7 @@ class CylinderLinkage(LeafSystem):
         """(q [m], dq/dθ [m/rad]) per joint at angles `theta` (a list; the outputs' kernel,
         shared with `workbench.systems.pneumatic_drive.PneumaticDrive`)."""
         lengths = self._lengths_and_arms(theta)
-        return ([h - m[2] for (h, _), m in zip(lengths, self._mounts)],
-                [arm for _, arm in lengths])
+        return ([h - m[2] for (h, _), m in zip(lengths, self._mounts)], [arm for _, arm in lengths])
 
     def _CalcStroke(self, context: Context, output: BasicVector) -> None:
         theta = self._joint_state.Eval(context)[: self._n].tolist()

@@ -126,8 +126,11 @@ def orifice_flow_function(ratio, air: AirParams, laminar_ratio: float = 0.999):
     psi_lam = c2 * laminar_ratio ** (1.0 / k) * math.sqrt(1.0 - laminar_ratio**beta)
     r_sub = np.clip(r, r_crit, laminar_ratio)
     subsonic = c2 * r_sub ** (1.0 / k) * np.sqrt(1.0 - r_sub**beta)
-    psi = np.where(r <= r_crit, c1, np.where(r <= laminar_ratio, subsonic,
-                                              psi_lam * (1.0 - r) / (1.0 - laminar_ratio)))
+    psi = np.where(
+        r <= r_crit,
+        c1,
+        np.where(r <= laminar_ratio, subsonic, psi_lam * (1.0 - r) / (1.0 - laminar_ratio)),
+    )
     return psi if psi.ndim else float(psi)
 
 
@@ -141,8 +144,12 @@ def orifice_mass_flow(p_up, p_down, area, air: AirParams, laminar_ratio: float =
     p_up, p_down = np.asarray(p_up, dtype=float), np.asarray(p_down, dtype=float)
     high, low = np.maximum(p_up, p_down), np.minimum(p_up, p_down)
     psi = orifice_flow_function(low / high, air, laminar_ratio)
-    flow = np.sign(p_up - p_down) * np.asarray(area, dtype=float) * high * psi / math.sqrt(
-        air.temperature
+    flow = (
+        np.sign(p_up - p_down)
+        * np.asarray(area, dtype=float)
+        * high
+        * psi
+        / math.sqrt(air.temperature)
     )
     return flow if flow.ndim else float(flow)
 
@@ -153,8 +160,9 @@ def valve_effective_area(valve: ProportionalValveParams, air: AirParams) -> floa
     """
     p_up = valve.nominal_inlet_pressure_gauge + air.atmospheric_pressure
     mass_flow = valve.nominal_flow_rate * 1e-3 / 60.0 * valve.standard_density
-    per_area = orifice_mass_flow(p_up, p_up - valve.nominal_pressure_drop, 1.0, air,
-                                 valve.laminar_pressure_ratio)
+    per_area = orifice_mass_flow(
+        p_up, p_up - valve.nominal_pressure_drop, 1.0, air, valve.laminar_pressure_ratio
+    )
     return float(mass_flow / per_area)
 
 
@@ -164,10 +172,14 @@ def balanced_pressures(params: PneumaticDriveParams, rod_side_pressure: float | 
     pre-charge (each chamber then has pressure margin to push and to pull)."""
     params.validate()
     air, cylinder = params.air, params.cylinder
-    p2 = 0.5 * (air.supply_pressure + air.atmospheric_pressure) if rod_side_pressure is None \
+    p2 = (
+        0.5 * (air.supply_pressure + air.atmospheric_pressure)
+        if rod_side_pressure is None
         else float(rod_side_pressure)
-    p1 = (p2 * cylinder.annulus_area + air.atmospheric_pressure * cylinder.rod_area) \
-        / cylinder.cap_area
+    )
+    p1 = (
+        p2 * cylinder.annulus_area + air.atmospheric_pressure * cylinder.rod_area
+    ) / cylinder.cap_area
     return p1, p2
 
 
@@ -235,8 +247,10 @@ class PneumaticCylinder(LeafSystem):
         super().__init__()
         params = PneumaticDriveParams() if params is None else params
         if isinstance(params, PneumaticDriveParams):
-            if isinstance(num_cylinders, bool) or not isinstance(num_cylinders, int) or (
-                num_cylinders < 1
+            if (
+                isinstance(num_cylinders, bool)
+                or not isinstance(num_cylinders, int)
+                or (num_cylinders < 1)
             ):
                 raise bad_value("num_cylinders", num_cylinders, "an integer ≥ 1")
             params = [params] * num_cylinders
@@ -245,22 +259,32 @@ class PneumaticCylinder(LeafSystem):
             raise bad_value("params", params, "one PneumaticDriveParams per cylinder (≥ 1)")
         for i, p in enumerate(params):
             p.validate(prefix=f"pneumatic[{i}]" if len(params) > 1 else "pneumatic")
-        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step)
-                and time_step > 0):
+        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step) and time_step > 0):
             raise bad_value("time_step", time_step, "finite and > 0 s")
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise bad_value("substeps", substeps, "an integer ≥ 1")
         air0 = params[0].air
-        for name in ("gas_constant", "heat_capacity_ratio", "temperature",
-                     "polytropic_exponent", "atmospheric_pressure"):
+        for name in (
+            "gas_constant",
+            "heat_capacity_ratio",
+            "temperature",
+            "polytropic_exponent",
+            "atmospheric_pressure",
+        ):
             if any(getattr(p.air, name) != getattr(air0, name) for p in params):
-                raise bad_value(f"pneumatic[i].air.{name}", [getattr(p.air, name) for p in params],
-                                "one value for all cylinders (they share the air)")
-        if any(p.valve.laminar_pressure_ratio != params[0].valve.laminar_pressure_ratio
-               for p in params):
-            raise bad_value("pneumatic[i].valve.laminar_pressure_ratio",
-                            [p.valve.laminar_pressure_ratio for p in params],
-                            "one value for all cylinders")
+                raise bad_value(
+                    f"pneumatic[i].air.{name}",
+                    [getattr(p.air, name) for p in params],
+                    "one value for all cylinders (they share the air)",
+                )
+        if any(
+            p.valve.laminar_pressure_ratio != params[0].valve.laminar_pressure_ratio for p in params
+        ):
+            raise bad_value(
+                "pneumatic[i].valve.laminar_pressure_ratio",
+                [p.valve.laminar_pressure_ratio for p in params],
+                "one value for all cylinders",
+            )
         n = len(params)
         self._n = n
         self._params = params
@@ -271,9 +295,19 @@ class PneumaticCylinder(LeafSystem):
         # Per cylinder, as plain floats: the update and outputs loop over 2N ≤ ~10 chambers
         # in scalar Python, several times cheaper than numpy on arrays this small.
         self._geometry = [
-            (c.stroke, c.cap_area, c.annulus_area, c.rod_area, c.dead_volume_cap,
-             c.dead_volume_rod, c.coulomb_friction, c.viscous_friction,
-             c.friction_velocity_scale, c.end_stop_stiffness, c.end_stop_damping)
+            (
+                c.stroke,
+                c.cap_area,
+                c.annulus_area,
+                c.rod_area,
+                c.dead_volume_cap,
+                c.dead_volume_rod,
+                c.coulomb_friction,
+                c.viscous_friction,
+                c.friction_velocity_scale,
+                c.end_stop_stiffness,
+                c.end_stop_damping,
+            )
             for c in cyl
         ]
         self._stroke_length = np.array([c.stroke for c in cyl])
@@ -298,8 +332,9 @@ class PneumaticCylinder(LeafSystem):
         self._supply_index = self.DeclareNumericParameter(
             BasicVector([p.air.supply_pressure for p in params])
         )
-        default = np.concatenate([np.full(2 * n, self._p_atm), 0.5 * self._stroke_length,
-                                  np.zeros(2 * n)])
+        default = np.concatenate(
+            [np.full(2 * n, self._p_atm), 0.5 * self._stroke_length, np.zeros(2 * n)]
+        )
         self._state_index = self.DeclareDiscreteState(default)
         self._stroke = self.DeclareVectorInputPort(name="stroke", size=n)
         self._stroke_velocity = self.DeclareVectorInputPort(name="stroke_velocity", size=n)
@@ -307,21 +342,36 @@ class PneumaticCylinder(LeafSystem):
         state_ticket = self.discrete_state_ticket(DiscreteStateIndex(self._state_index))
         supply_ticket = self.numeric_parameter_ticket(NumericParameterIndex(self._supply_index))
         self._force = self.DeclareVectorOutputPort(
-            name="force", size=n, calc=self._CalcForce,
-            prerequisites_of_calc={self._stroke.ticket(), self._stroke_velocity.ticket(),
-                                   state_ticket},
+            name="force",
+            size=n,
+            calc=self._CalcForce,
+            prerequisites_of_calc={
+                self._stroke.ticket(),
+                self._stroke_velocity.ticket(),
+                state_ticket,
+            },
         )
         self._pressures = self.DeclareVectorOutputPort(
-            name="chamber_pressures", size=2 * n, calc=self._CalcPressures,
+            name="chamber_pressures",
+            size=2 * n,
+            calc=self._CalcPressures,
             prerequisites_of_calc={self._stroke.ticket(), state_ticket},
         )
         self._supply_flow = self.DeclareVectorOutputPort(
-            name="supply_mass_flow", size=n, calc=self._CalcSupplyFlow,
-            prerequisites_of_calc={self._stroke.ticket(), self._valve_command.ticket(),
-                                   state_ticket, supply_ticket},
+            name="supply_mass_flow",
+            size=n,
+            calc=self._CalcSupplyFlow,
+            prerequisites_of_calc={
+                self._stroke.ticket(),
+                self._valve_command.ticket(),
+                state_ticket,
+                supply_ticket,
+            },
         )
         self._air_mass = self.DeclareVectorOutputPort(
-            name="cumulative_air_mass", size=2 * n, calc=self._CalcAirMass,
+            name="cumulative_air_mass",
+            size=2 * n,
+            calc=self._CalcAirMass,
             prerequisites_of_calc={state_ticket},
         )
         self.DeclarePeriodicDiscreteUpdateEvent(
@@ -349,8 +399,12 @@ class PneumaticCylinder(LeafSystem):
         """Sets chamber pressures [Pa absolute] holding at `stroke` [m] (each size N or a
         scalar for all) in `context` (this system's or a root context containing it)."""
         n = self._n
-        p = np.concatenate([np.broadcast_to(np.asarray(p_cap, float), (n,)),
-                            np.broadcast_to(np.asarray(p_rod, float), (n,))])
+        p = np.concatenate(
+            [
+                np.broadcast_to(np.asarray(p_cap, float), (n,)),
+                np.broadcast_to(np.asarray(p_rod, float), (n,)),
+            ]
+        )
         s = np.broadcast_to(np.asarray(stroke, dtype=float), (n,))
         if not np.all(np.isfinite(p) & (p > 0)):
             raise bad_value("chamber pressures", p.tolist(), "finite and > 0 Pa absolute")
@@ -367,9 +421,7 @@ class PneumaticCylinder(LeafSystem):
         if not np.all(np.isfinite(gauge) & (gauge > 0)):
             raise bad_value("supply_pressure_gauge", gauge.tolist(), "finite and > 0 Pa gauge")
         context = own_context(self, context)
-        context.get_mutable_numeric_parameter(self._supply_index).SetFromVector(
-            gauge + self._p_atm
-        )
+        context.get_mutable_numeric_parameter(self._supply_index).SetFromVector(gauge + self._p_atm)
 
     # ------------------------------------------------------------------ the model
 
@@ -431,8 +483,9 @@ class PneumaticCylinder(LeafSystem):
     # The update and outputs on plain lists (x the state as a list), shared with
     # `workbench.systems.pneumatic_drive.PneumaticDrive` so both run the same arithmetic.
 
-    def chamber_update(self, x: list, strokes: list, commands: list, supply: list,
-                       pressures: list | None = None) -> list:
+    def chamber_update(
+        self, x: list, strokes: list, commands: list, supply: list, pressures: list | None = None
+    ) -> list:
         """The state after one period (list of size 5N) from state `x`, the sampled strokes
         [m], valve commands (clipped to [−1, 1]) and absolute supply pressures [Pa];
         `pressures`, if given, is `pressure_list(x, strokes)` already worked out."""
@@ -457,8 +510,9 @@ class PneumaticCylinder(LeafSystem):
             x_next[4 * n + i] += exhausted
         return x_next
 
-    def piston_forces(self, x: list, strokes: list, velocities: list,
-                      pressures: list | None = None) -> list:
+    def piston_forces(
+        self, x: list, strokes: list, velocities: list, pressures: list | None = None
+    ) -> list:
         """F [N] per cylinder (the ``force`` output) at state `x`, strokes and velocities
         (`pressures` as in `chamber_update`)."""
         force = [0.0] * self._n
@@ -478,8 +532,9 @@ class PneumaticCylinder(LeafSystem):
         pressures = [self._chamber_pressures(i, x, s) for i, s in enumerate(strokes)]
         return [p[0] for p in pressures] + [p[1] for p in pressures]
 
-    def supply_flows(self, x: list, strokes: list, commands: list, supply: list,
-                     pressures: list | None = None) -> list:
+    def supply_flows(
+        self, x: list, strokes: list, commands: list, supply: list, pressures: list | None = None
+    ) -> list:
         """Mass flow from the supply [kg/s] per cylinder (the ``supply_mass_flow`` output;
         `pressures` as in `chamber_update`)."""
         flow = [0.0] * self._n
@@ -500,26 +555,37 @@ class PneumaticCylinder(LeafSystem):
         return context.get_numeric_parameter(self._supply_index).get_value().tolist()
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        x_next = self.chamber_update(self._state_list(context),
-                                     self._stroke.Eval(context).tolist(),
-                                     self._valve_command.Eval(context).tolist(),
-                                     self._supply_list(context))
+        x_next = self.chamber_update(
+            self._state_list(context),
+            self._stroke.Eval(context).tolist(),
+            self._valve_command.Eval(context).tolist(),
+            self._supply_list(context),
+        )
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x_next)
 
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.piston_forces(self._state_list(context),
-                                                self._stroke.Eval(context).tolist(),
-                                                self._stroke_velocity.Eval(context).tolist()))
+        output.SetFromVector(
+            self.piston_forces(
+                self._state_list(context),
+                self._stroke.Eval(context).tolist(),
+                self._stroke_velocity.Eval(context).tolist(),
+            )
+        )
 
     def _CalcPressures(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.pressure_list(self._state_list(context),
-                                                self._stroke.Eval(context).tolist()))
+        output.SetFromVector(
+            self.pressure_list(self._state_list(context), self._stroke.Eval(context).tolist())
+        )
 
     def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.supply_flows(self._state_list(context),
-                                               self._stroke.Eval(context).tolist(),
-                                               self._valve_command.Eval(context).tolist(),
-                                               self._supply_list(context)))
+        output.SetFromVector(
+            self.supply_flows(
+                self._state_list(context),
+                self._stroke.Eval(context).tolist(),
+                self._valve_command.Eval(context).tolist(),
+                self._supply_list(context),
+            )
+        )
 
     def _CalcAirMass(self, context: Context, output: BasicVector) -> None:
         n = self._n

@@ -163,16 +163,18 @@ class PneumaticDrive(LeafSystem):
         self._n = n
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise bad_value("substeps", substeps, "an integer ≥ 1")
-        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step)
-                and time_step > 0):
+        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step) and time_step > 0):
             raise bad_value("time_step", time_step, "finite and > 0 s")
         h_flow = float(time_step) / substeps
         control_period = float(time_step) if control_period is None else control_period
         # Counted in flow steps (integers), so the control instants never drift off the grid.
         flow_steps_per_control = whole_steps(control_period, h_flow)
         if flow_steps_per_control is None:
-            raise bad_value("control_period", control_period,
-                            f"a positive whole multiple of time_step/substeps = {h_flow:g} s")
+            raise bad_value(
+                "control_period",
+                control_period,
+                f"a positive whole multiple of time_step/substeps = {h_flow:g} s",
+            )
         self._h_flow, self._substeps = h_flow, substeps
         self._time_step = float(time_step)
         self._flow_steps_per_control = flow_steps_per_control
@@ -189,12 +191,19 @@ class PneumaticDrive(LeafSystem):
 
         state_size = 2 * n if state_size is None else int(state_size)
         self._q_index = _indices(position_indices, n, state_size, "position_indices")
-        self._v_index = _indices(range(n, 2 * n) if velocity_indices is None else velocity_indices,
-                                 n, state_size, "velocity_indices")
+        self._v_index = _indices(
+            range(n, 2 * n) if velocity_indices is None else velocity_indices,
+            n,
+            state_size,
+            "velocity_indices",
+        )
         actuation_size = n if actuation_size is None else int(actuation_size)
         self._u_index = _indices(actuation_indices, n, actuation_size, "actuation_indices")
-        offset = np.zeros(actuation_size) if actuation_offset is None else np.asarray(
-            actuation_offset, dtype=float).reshape(-1)
+        offset = (
+            np.zeros(actuation_size)
+            if actuation_offset is None
+            else np.asarray(actuation_offset, dtype=float).reshape(-1)
+        )
         if offset.shape != (actuation_size,) or not np.all(np.isfinite(offset)):
             raise bad_value("actuation_offset", offset.tolist(), f"{actuation_size} finite numbers")
         self._offset = offset.tolist()
@@ -209,23 +218,39 @@ class PneumaticDrive(LeafSystem):
         # the same sample. (The law runs in the update; a cache entry for it cost more than
         # the loggers' own evaluations, once per log through ``signals``.)
         self._sample_entry = self.DeclareCacheEntry(
-            description="sample", value_producer=ValueProducer(
-                allocate=Value[object]().Clone, calc=self._CalcSample),
-            prerequisites_of_calc={joint, state})
+            description="sample",
+            value_producer=ValueProducer(allocate=Value[object]().Clone, calc=self._CalcSample),
+            prerequisites_of_calc={joint, state},
+        )
         sample = self._sample_entry.ticket()
-        self.DeclareVectorOutputPort(name="actuation", size=actuation_size,
-                                     calc=self._CalcActuation, prerequisites_of_calc={sample})
-        self.DeclareVectorOutputPort(name="chamber_pressures", size=2 * n,
-                                     calc=self._CalcPressures, prerequisites_of_calc={sample})
+        self.DeclareVectorOutputPort(
+            name="actuation",
+            size=actuation_size,
+            calc=self._CalcActuation,
+            prerequisites_of_calc={sample},
+        )
+        self.DeclareVectorOutputPort(
+            name="chamber_pressures",
+            size=2 * n,
+            calc=self._CalcPressures,
+            prerequisites_of_calc={sample},
+        )
         now = {sample, desired, self.time_ticket()}  # the command at a control instant or held
-        self.DeclareVectorOutputPort(name="supply_mass_flow", size=n, calc=self._CalcSupplyFlow,
-                                     prerequisites_of_calc=now)
-        self.DeclareVectorOutputPort(name="cumulative_air_mass", size=2 * n,
-                                     calc=self._CalcAirMass, prerequisites_of_calc={state})
-        self.DeclareVectorOutputPort(name="valve_command", size=n, calc=self._CalcValveCommand,
-                                     prerequisites_of_calc=now)
-        self.DeclareVectorOutputPort(name="signals", size=6 * n, calc=self._CalcSignals,
-                                     prerequisites_of_calc=now | {state})
+        self.DeclareVectorOutputPort(
+            name="supply_mass_flow", size=n, calc=self._CalcSupplyFlow, prerequisites_of_calc=now
+        )
+        self.DeclareVectorOutputPort(
+            name="cumulative_air_mass",
+            size=2 * n,
+            calc=self._CalcAirMass,
+            prerequisites_of_calc={state},
+        )
+        self.DeclareVectorOutputPort(
+            name="valve_command", size=n, calc=self._CalcValveCommand, prerequisites_of_calc=now
+        )
+        self.DeclareVectorOutputPort(
+            name="signals", size=6 * n, calc=self._CalcSignals, prerequisites_of_calc=now | {state}
+        )
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=float(time_step), offset_sec=0.0, update=self._Update
         )
@@ -262,15 +287,28 @@ class PneumaticDrive(LeafSystem):
         rates = [a * joint[i] for a, i in zip(arms, self._v_index)]
         m, n = self._num_cylinder_states, self._n
         x_cyl = x[:m]
-        value.set_value(_Sample(x_cyl, x[m: m + n], x[m + n:], strokes, rates, arms,
-                                self._cylinders.pressure_list(x_cyl, strokes)))
+        value.set_value(
+            _Sample(
+                x_cyl,
+                x[m : m + n],
+                x[m + n :],
+                strokes,
+                rates,
+                arms,
+                self._cylinders.pressure_list(x_cyl, strokes),
+            )
+        )
 
     def _law(self, context: Context) -> tuple[list, list]:
         """(u, z_next) of the stroke controller on the sample."""
         sample = self._sample_entry.Eval(context)
-        return self._controller.law(self._desired_state.Eval(context).tolist(),
-                                    sample.strokes + sample.rates, sample.pressures,
-                                    self._gains, sample.z)
+        return self._controller.law(
+            self._desired_state.Eval(context).tolist(),
+            sample.strokes + sample.rates,
+            sample.pressures,
+            self._gains,
+            sample.z,
+        )
 
     def _is_control_instant(self, flow_step: int) -> bool:
         return flow_step % self._flow_steps_per_control == 0
@@ -298,18 +336,21 @@ class PneumaticDrive(LeafSystem):
             if j > 0:  # the strokes and the reference carried on at their sampled rates
                 strokes = [s + v * tau for s, v in zip(sampled, rates)]
                 pressures = self._cylinders.pressure_list(x, strokes)
-                reference = [q + desired[n + i] * tau
-                             for i, q in enumerate(desired[:n])] + desired[n:]
+                reference = [q + desired[n + i] * tau for i, q in enumerate(desired[:n])] + desired[
+                    n:
+                ]
             if self._is_control_instant(first + j):
-                command, z = self._controller.law(reference, strokes + rates, pressures,
-                                                  self._gains, z)
+                command, z = self._controller.law(
+                    reference, strokes + rates, pressures, self._gains, z
+                )
             x = self._cylinders.chamber_update(x, strokes, command, self._supply, pressures)
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x + z + command)
 
     def _CalcActuation(self, context: Context, output: BasicVector) -> None:
         sample = self._sample_entry.Eval(context)
-        force = self._cylinders.piston_forces(sample.x, sample.strokes, sample.rates,
-                                              sample.pressures)
+        force = self._cylinders.piston_forces(
+            sample.x, sample.strokes, sample.rates, sample.pressures
+        )
         out = list(self._offset)
         for i, arm, f in zip(self._u_index, sample.arms, force):
             out[i] += arm * f
@@ -320,12 +361,13 @@ class PneumaticDrive(LeafSystem):
 
     def _supply_flows(self, context: Context, command: list) -> list:
         sample = self._sample_entry.Eval(context)
-        return self._cylinders.supply_flows(sample.x, sample.strokes, command, self._supply,
-                                            sample.pressures)
+        return self._cylinders.supply_flows(
+            sample.x, sample.strokes, command, self._supply, sample.pressures
+        )
 
     def _air_mass(self, context: Context):
         x = context.get_discrete_state(self._state_index).get_value()
-        return x[3 * self._n: self._num_cylinder_states]
+        return x[3 * self._n : self._num_cylinder_states]
 
     def _CalcSupplyFlow(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._supply_flows(context, self._command_now(context)))
@@ -338,9 +380,16 @@ class PneumaticDrive(LeafSystem):
 
     def _CalcSignals(self, context: Context, output: BasicVector) -> None:
         command = self._command_now(context)
-        output.SetFromVector(np.concatenate([
-            self._sample_entry.Eval(context).pressures, self._supply_flows(context, command),
-            self._air_mass(context), command]))
+        output.SetFromVector(
+            np.concatenate(
+                [
+                    self._sample_entry.Eval(context).pressures,
+                    self._supply_flows(context, command),
+                    self._air_mass(context),
+                    command,
+                ]
+            )
+        )
 
 
 __all__ = ["PneumaticDrive"]

@@ -55,11 +55,10 @@ the command at step k uses z_k, the error of step k enters z_{k+1}).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
-import math
-
 from pydrake.systems.framework import (
     BasicVector,
     Context,
@@ -95,7 +94,8 @@ def check_stroke_reference(desired_stroke, stroke_range) -> None:
         index = np.unravel_index(int(np.argmax(bad)), bad.shape)
         j = index[-1]
         raise bad_value(
-            f"desired stroke q*[{', '.join(str(int(i)) for i in index)}]", float(q[index]),
+            f"desired stroke q*[{', '.join(str(int(i)) for i in index)}]",
+            float(q[index]),
             f"must lie within cylinder {j}'s stroke [{bounds[j, 0]:g}, {bounds[j, 1]:g}] m",
         )
 
@@ -163,8 +163,11 @@ class StrokeController(LeafSystem):
         super().__init__()
         gains = StrokeControllerGains() if gains is None else gains
         params = PneumaticDriveParams() if params is None else params
-        sizes = [len(list(x)) for x in (gains, params)
-                 if not isinstance(x, (StrokeControllerGains, PneumaticDriveParams))]
+        sizes = [
+            len(list(x))
+            for x in (gains, params)
+            if not isinstance(x, (StrokeControllerGains, PneumaticDriveParams))
+        ]
         n = sizes[0] if sizes else num_cylinders
         gains = _as_list(gains, StrokeControllerGains, n, "gains")
         params = _as_list(params, PneumaticDriveParams, n, "params")
@@ -179,21 +182,35 @@ class StrokeController(LeafSystem):
             stroke_range = [(0.0, p.cylinder.stroke) for p in params]
         bounds = np.broadcast_to(np.asarray(stroke_range, dtype=float), (n, 2)).copy()
         if not (np.all(np.isfinite(bounds)) and np.all(bounds[:, 0] < bounds[:, 1])):
-            raise bad_value("stroke_range", np.asarray(stroke_range).tolist(),
-                            "(lo, hi) [m] with lo < hi, for all or one pair per cylinder")
-        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step)
-                and time_step > 0):
+            raise bad_value(
+                "stroke_range",
+                np.asarray(stroke_range).tolist(),
+                "(lo, hi) [m] with lo < hi, for all or one pair per cylinder",
+            )
+        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step) and time_step > 0):
             raise bad_value("time_step", time_step, "finite and > 0 s")
         self._n = n
         self._h = float(time_step)
         self._bounds = bounds
         self._lo, self._hi = bounds[:, 0].tolist(), bounds[:, 1].tolist()
         # F_p = p1·A1 − p2·A2 − p_atm·A_rod, per cylinder.
-        self._areas = [(p.cylinder.cap_area, p.cylinder.annulus_area,
-                        p.air.atmospheric_pressure * p.cylinder.rod_area) for p in params]
+        self._areas = [
+            (
+                p.cylinder.cap_area,
+                p.cylinder.annulus_area,
+                p.air.atmospheric_pressure * p.cylinder.rod_area,
+            )
+            for p in params
+        ]
         # Seal friction F_c·tanh(v/v_s) + b·v of each cylinder, for the feedforward.
-        self._friction = [(p.cylinder.coulomb_friction, p.cylinder.friction_velocity_scale,
-                           p.cylinder.viscous_friction) for p in params]
+        self._friction = [
+            (
+                p.cylinder.coulomb_friction,
+                p.cylinder.friction_velocity_scale,
+                p.cylinder.viscous_friction,
+            )
+            for p in params
+        ]
         self._z_index = self.DeclareDiscreteState(n)
         self._gain_index = {
             name: self.DeclareNumericParameter(BasicVector([getattr(g, name) for g in gains]))
@@ -201,15 +218,20 @@ class StrokeController(LeafSystem):
         }
         self._desired_state = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
         self._estimated_state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
-        self._chamber_pressures = self.DeclareVectorInputPort(
-            name="chamber_pressures", size=2 * n
-        )
+        self._chamber_pressures = self.DeclareVectorInputPort(name="chamber_pressures", size=2 * n)
         self.DeclareVectorOutputPort(
-            name="valve_command", size=n, calc=self._CalcValveCommand,
-            prerequisites_of_calc={self._desired_state.ticket(), self._estimated_state.ticket(),
-                                   self._chamber_pressures.ticket()}
-            | {self.numeric_parameter_ticket(NumericParameterIndex(i))
-               for i in self._gain_index.values()}
+            name="valve_command",
+            size=n,
+            calc=self._CalcValveCommand,
+            prerequisites_of_calc={
+                self._desired_state.ticket(),
+                self._estimated_state.ticket(),
+                self._chamber_pressures.ticket(),
+            }
+            | {
+                self.numeric_parameter_ticket(NumericParameterIndex(i))
+                for i in self._gain_index.values()
+            }
             | {self.discrete_state_ticket(DiscreteStateIndex(self._z_index))},
         )
         self.DeclarePeriodicDiscreteUpdateEvent(
@@ -235,8 +257,9 @@ class StrokeController(LeafSystem):
             )
 
     def _gains(self, context: Context) -> list[list[float]]:
-        return [context.get_numeric_parameter(i).get_value().tolist()
-                for i in self._gain_index.values()]
+        return [
+            context.get_numeric_parameter(i).get_value().tolist() for i in self._gain_index.values()
+        ]
 
     def law(self, desired: list, estimated: list, pressures: list, gains: list, z: list):
         """(u, z_next): the clipped commands and the integrator after one step, as lists
@@ -255,22 +278,33 @@ class StrokeController(LeafSystem):
             force_ff = phi[i] * (f_c * math.tanh(q_star_dot / v_s) + b * q_star_dot)
             e = q_star - estimated[i]
             u_i = k_i[i] * z[i]
-            u = (k_p[i] * e + k_d[i] * (q_star_dot - estimated[n + i]) + k_ff[i] * q_star_dot
-                 - k_f[i] * (force - force_ff) + u_i)
+            u = (
+                k_p[i] * e
+                + k_d[i] * (q_star_dot - estimated[n + i])
+                + k_ff[i] * q_star_dot
+                - k_f[i] * (force - force_ff)
+                + u_i
+            )
             command[i] = min(max(u, -1.0), 1.0)
             # Anti-windup: no integration while saturated the way the error pushes; the
             # integral's share of the command stays within ±integral_limit.
-            if k_i[i] > 0.0 and abs(e) < _INTEGRAL_ZONE and not (
-                    (u > 1.0 and e > 0.0) or (u < -1.0 and e < 0.0)):
+            if (
+                k_i[i] > 0.0
+                and abs(e) < _INTEGRAL_ZONE
+                and not ((u > 1.0 and e > 0.0) or (u < -1.0 and e < 0.0))
+            ):
                 bound = limit[i] / k_i[i]
                 z_next[i] = min(max(z[i] + h * e, -bound), bound)
         return command, z_next
 
     def _evaluate(self, context: Context):
-        return self.law(self._desired_state.Eval(context).tolist(),
-                        self._estimated_state.Eval(context).tolist(),
-                        self._chamber_pressures.Eval(context).tolist(), self._gains(context),
-                        context.get_discrete_state(self._z_index).get_value().tolist())
+        return self.law(
+            self._desired_state.Eval(context).tolist(),
+            self._estimated_state.Eval(context).tolist(),
+            self._chamber_pressures.Eval(context).tolist(),
+            self._gains(context),
+            context.get_discrete_state(self._z_index).get_value().tolist(),
+        )
 
     def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._evaluate(context)[0])

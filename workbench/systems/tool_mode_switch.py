@@ -48,8 +48,14 @@ class ToolModeSwitch(LeafSystem):
         hold_force: the tool joint's force in position mode [N].
     """
 
-    def __init__(self, period: float, switch: str = "contact", contact_threshold: float = 1.0,
-                 switch_time: float = 0.0, hold_force: float = 0.0):
+    def __init__(
+        self,
+        period: float,
+        switch: str = "contact",
+        contact_threshold: float = 1.0,
+        switch_time: float = 0.0,
+        hold_force: float = 0.0,
+    ):
         super().__init__()
         if switch not in ("contact", "schedule"):
             raise bad_value("switch", switch, "one of contact, schedule")
@@ -62,10 +68,13 @@ class ToolModeSwitch(LeafSystem):
         self._command = self.DeclareVectorInputPort("force_command", 1)
         self._measured = self.DeclareVectorInputPort("measured_force", 1)
         self._mode = self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
-                                                update=self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._update
+        )
         self.DeclareVectorOutputPort(
-            "tool_actuation", BasicVector(1), self._calc_actuation,
+            "tool_actuation",
+            BasicVector(1),
+            self._calc_actuation,
             prerequisites_of_calc={self._command.ticket(), self.xd_ticket()},
         )
         self.DeclareVectorOutputPort(

@@ -1,6 +1,6 @@
 """The tool's velocity along the surface normal: the "velocity sensor" of law (14)."""
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -36,8 +36,9 @@ class ToolNormalVelocity(LeafSystem):
         surface_body: the body the surface moves with, or None.
     """
 
-    def __init__(self, plant: MultibodyPlant, tool_body, p_BC, normal_at: Callable,
-                 surface_body=None):
+    def __init__(
+        self, plant: MultibodyPlant, tool_body, p_BC, normal_at: Callable, surface_body=None
+    ):
         super().__init__()
         self._index = int(tool_body.index())
         self._surface = None if surface_body is None else int(surface_body.index())
@@ -50,7 +51,9 @@ class ToolNormalVelocity(LeafSystem):
             "body_spatial_velocities", plant.get_body_spatial_velocities_output_port().Allocate()
         )
         self.DeclareVectorOutputPort(
-            "normal_velocity", BasicVector(1), self._calc,
+            "normal_velocity",
+            BasicVector(1),
+            self._calc,
             prerequisites_of_calc={self._poses.ticket(), self._velocities.ticket()},
         )
 
