@@ -21,7 +21,7 @@ plant holds the drive's force over its step, so the friction's slope acts as an 
 damper on the rod). Every run logs every `COMPARE_LOG_PERIOD` (a whole multiple of every
 step, so the series are compared sample for sample; the scenarios log every 8 ms). The
 real-time factors here are
-in-process, best of `--repeats` SimulateMangoCarry runs, with that logging, beside each other
+in-process, best of `--repeats` simulated runs, with that logging, beside each other
 for comparison; the speed target is judged by bench_mango.py (fresh process per case, the
 scenario's own logging).
 
@@ -56,7 +56,7 @@ MOVES = (("mango-carry", {}), ("mango-carry-3", {}), ("mango-carry", {"path.dura
 
 def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, dict]:
     from workbench.diagrams import get_scenario
-    from workbench.diagrams.mango_carry import PlanMangoCarry, SimulateMangoCarry
+    from workbench.diagrams.mango_carry import PlanMangoCarry
     from workbench.studies.mango_carry import case_metrics
 
     h, substeps, control_period = step
@@ -72,7 +72,7 @@ def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, d
     )
     walls = []
     for _ in range(repeats):
-        run, _ = SimulateMangoCarry(scenario, progress=False)
+        run, _ = get_scenario(name).simulate(scenario, progress=False)
         walls.append(run.wall_time)
     metrics = case_metrics(run, scenario, PlanMangoCarry(scenario))
     peaks = {

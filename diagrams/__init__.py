@@ -1,44 +1,63 @@
-"""One Diagram builder per chapter, and the registry of named scenarios.
+"""One Diagram per chapter, and the registry of named scenarios.
 
-A scenario is a YAML file in `diagrams/scenarios/` read into its chapter's typed schema.
+A scenario is a YAML file in `scenarios/` whose `chapter:` key names its chapter (`puma`,
+`mango` or `snake`); its other keys are fields of that chapter's typed schema. The registry
+is the folder's listing: adding a scenario is adding a file.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import functools
+import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_load
-
 from workbench.errors import bad_value
-from workbench.scenario_io import load_scenario
+from workbench.scenario_io import load_scenario, read_header
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
+
+CHAPTER_MODULES = {
+    "puma": "workbench.diagrams.puma_massage",
+    "mango": "workbench.diagrams.mango_carry",
+    "snake": "workbench.diagrams.snake_tunnel",
+}
+"""Each chapter's module, which defines its `CHAPTER` record (`workbench.diagrams.chapter`)."""
+
+
+@functools.cache
+def get_chapter(name: str):
+    """The `Chapter` record of a chapter by the word a scenario file names it with."""
+    if name not in CHAPTER_MODULES:
+        raise bad_value("chapter", name, f"one of {', '.join(CHAPTER_MODULES)}")
+    return importlib.import_module(CHAPTER_MODULES[name]).CHAPTER
 
 
 @dataclass(frozen=True)
 class ScenarioEntry:
-    """A named scenario: its file, schema, and the chapter's builder and runner."""
+    """A scenario file and its chapter: load it, plan it, build it, run it."""
 
     name: str
-    chapter: int
-    schema: type
-    build: Callable  # (scenario, *, meshcat) -> built diagram handles
-    simulate: Callable  # (scenario, *, meshcat, record, progress) -> (run, built)
-    plan: Callable  # (scenario) -> the planned path (raises on an unreachable one)
+    file: Path
+    chapter_name: str
+    description: str = ""
 
     @property
-    def file(self) -> Path:
-        return SCENARIO_DIR / f"{self.name}.yaml"
+    def chapter(self):
+        """The chapter's `Chapter` record (imports its module on first use)."""
+        return get_chapter(self.chapter_name)
 
     @property
-    def description(self) -> str:
-        try:
-            data = yaml_load(filename=str(self.file)) or {}
-        except Exception as e:  # a broken file must not break `workbench list`
-            return f"(unreadable: {' '.join(str(e).split())[:80]})"
-        return str(data.get("description", "")) if isinstance(data, dict) else "(unreadable)"
+    def schema(self) -> type:
+        return self.chapter.schema
+
+    def load(self, overrides: dict | None = None):
+        """The scenario read from its file, with dotted overrides applied and validated."""
+        return load_scenario(self.schema, self.file, overrides)
+
+    def plan(self, scenario):
+        """The planned path (raises naming an unreachable knot or a tunnel past its limits)."""
+        return self.chapter.plan(scenario)
 
     def check(self, overrides: dict | None = None):
         """The scenario loaded and its path planned (raises on bad input), without a Diagram:
@@ -47,67 +66,30 @@ class ScenarioEntry:
         self.plan(scenario)
         return scenario
 
-    def load(self, overrides: dict | None = None):
-        """The scenario read from its file, with dotted overrides applied and validated."""
-        return load_scenario(self.schema, self.file, overrides)
+    def build(self, scenario, *, meshcat=None):
+        """The scenario's full Diagram (station, controllers, monitors, loggers)."""
+        return self.chapter.make_diagram(scenario, meshcat=meshcat)
+
+    def simulate(self, scenario, *, meshcat=None, record=False, progress=None):
+        """Builds and runs the scenario: (the chapter's run record, the built Diagram)."""
+        from workbench.diagrams.chapter import Simulate
+
+        return Simulate(self.chapter, scenario, meshcat=meshcat, record=record, progress=progress)
 
 
-def _puma_entries() -> list[ScenarioEntry]:
-    from workbench.diagrams.puma_massage import (
-        MakePumaMassageDiagram,
-        PlanPumaPath,
-        SimulatePumaMassage,
+def _entry(file: Path) -> ScenarioEntry:
+    header = read_header(file)
+    return ScenarioEntry(
+        name=file.stem,
+        file=file,
+        chapter_name=str(header.get("chapter", "")),
+        description=str(header.get("description", "")),
     )
-    from workbench.diagrams.puma_scenario import PumaScenario
-
-    names = [
-        "puma-sphere-position",
-        "puma-zsurface-position",
-        "puma-sphere-force",
-        "puma-zsurface-force",
-        "puma-sphere-breathing",
-    ]
-    return [
-        ScenarioEntry(n, 1, PumaScenario, MakePumaMassageDiagram, SimulatePumaMassage, PlanPumaPath)
-        for n in names
-    ]
-
-
-def _mango_entries() -> list[ScenarioEntry]:
-    from workbench.diagrams.mango_carry import (
-        MakeMangoCarryDiagram,
-        PlanMangoCarry,
-        SimulateMangoCarry,
-    )
-    from workbench.diagrams.mango_scenario import MangoScenario
-
-    return [
-        ScenarioEntry(
-            n, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
-        )
-        for n in ("mango-carry", "mango-carry-3")
-    ]
-
-
-def _snake_entries() -> list[ScenarioEntry]:
-    from workbench.diagrams.snake_scenario import SnakeScenario
-    from workbench.diagrams.snake_tunnel import (
-        MakeSnakeTunnelDiagram,
-        PlanSnakePath,
-        SimulateSnakeTunnel,
-    )
-
-    return [
-        ScenarioEntry(
-            n, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel, PlanSnakePath
-        )
-        for n in ("snake-tunnel-lab", "snake-tunnel-um")
-    ]
 
 
 def scenarios() -> dict[str, ScenarioEntry]:
-    """All registered scenarios by name."""
-    return {e.name: e for e in [*_puma_entries(), *_mango_entries(), *_snake_entries()]}
+    """All registered scenarios by name: every `*.yaml` file in `SCENARIO_DIR`."""
+    return {f.stem: _entry(f) for f in sorted(SCENARIO_DIR.glob("*.yaml"))}
 
 
 def get_scenario(name: str) -> ScenarioEntry:
@@ -117,4 +99,11 @@ def get_scenario(name: str) -> ScenarioEntry:
     return registry[name]
 
 
-__all__ = ["SCENARIO_DIR", "ScenarioEntry", "get_scenario", "scenarios"]
+__all__ = [
+    "CHAPTER_MODULES",
+    "SCENARIO_DIR",
+    "ScenarioEntry",
+    "get_chapter",
+    "get_scenario",
+    "scenarios",
+]

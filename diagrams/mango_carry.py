@@ -18,7 +18,6 @@ does not trail it by h·θ̇*; the logged tracking errors are against the progra
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,10 +37,12 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
+from workbench.diagrams.chapter import Chapter
 from workbench.diagrams.mango_scenario import MangoScenario
 from workbench.errors import WorkbenchInputError, bad_value
 from workbench.grasp import AddMangoCarryScene, GraspForces, MangoCarryScene
 from workbench.kinematics import mango
+from workbench.mango_metrics import pose_tracking_error, signed_peak
 from workbench.mango_model import BOX_MASS, BOX_SIZE, mango_plant_config
 from workbench.planning.cooperative import (
     BodyPath,
@@ -641,29 +642,31 @@ def ReadMangoRun(built: MangoCarryDiagram, context: Context, wall_time: float = 
     )
 
 
-def SimulateMangoCarry(
-    scenario: MangoScenario,
-    *,
-    meshcat: Meshcat | None = None,
-    record: bool = False,
-    progress: bool | None = None,
-) -> tuple[MangoRun, MangoCarryDiagram]:
-    """Builds and runs one scenario; returns the logged run and the built Diagram."""
-    from workbench.simulation import RunDiagram
+def MangoRunMetrics(run: MangoRun, scenario: MangoScenario) -> dict:
+    """Chapter 2's standard metrics of one run: the box's position and yaw errors against its
+    plan, and each robot's grasp-force peaks along Ox, Oy of {S} (the first sample, before
+    any step, left out)."""
+    peaks = {}
+    for i, name in enumerate(run.robot_names):
+        for k, axis in enumerate(("x", "y")):
+            peaks[f"{name}_{axis}"] = signed_peak(run.t[1:], run.grasp_forces[i, 1:, k])
+    return {
+        "box_tracking": pose_tracking_error(run.box_pose, run.box_pose_planned),
+        "grasp_force_peaks_N": peaks,
+    }
 
-    built = MakeMangoCarryDiagram(scenario, meshcat=meshcat)
-    start = time.perf_counter()
 
-    simulator = RunDiagram(
-        built.diagram,
-        scenario.sim_duration,
-        context=built.CreateInitialContext(),
-        label=built.diagram.get_name(),
-        progress=progress,
-        recording=built.meshcat if record else None,
-    )
-    wall = time.perf_counter() - start
-    return ReadMangoRun(built, simulator.get_context(), wall), built
+CHAPTER = Chapter(
+    name="mango",
+    number=2,
+    title="ManGo robots on pneumatic cylinders carrying one box",
+    schema=MangoScenario,
+    plan=PlanMangoCarry,
+    make_station=MakeBareMangoDiagram,
+    make_diagram=MakeMangoCarryDiagram,
+    read_run=ReadMangoRun,
+    metrics=MangoRunMetrics,
+)
 
 
 __all__ = [
@@ -676,5 +679,6 @@ __all__ = [
     "MangoStation",
     "PlanMangoCarry",
     "ReadMangoRun",
-    "SimulateMangoCarry",
+    "MangoRunMetrics",
+    "CHAPTER",
 ]

@@ -36,6 +36,7 @@ from pydrake.systems.primitives import (
 )
 
 from workbench.contact.tissue import AddTissue, AddToolSphereContact
+from workbench.diagrams.chapter import Chapter
 from workbench.diagrams.puma_scenario import PumaScenario
 from workbench.diagrams.puma_tool import (
     AddBreathingBody,
@@ -43,6 +44,8 @@ from workbench.diagrams.puma_tool import (
     AddForceLoop,
     ConnectBreathing,
 )
+from workbench.force_metrics import relative_force_error
+from workbench.metrics import max_tracking_error, peak_abs, signal_stats
 from workbench.planning.surface_paths import (
     PlanSurfacePath,
     SurfacePathPlan,
@@ -74,6 +77,11 @@ class PumaMassageDiagram:
     loggers: dict[str, VectorLogSink]
     meshcat: MeshcatHandles | None
     station: "PumaStation" = None
+    scenario: PumaScenario = None
+
+    def CreateInitialContext(self):
+        """The Diagram's default context: the arm at rest on the path's first sample."""
+        return self.diagram.CreateDefaultContext()
 
 
 @dataclass
@@ -258,6 +266,7 @@ def MakePumaMassageDiagram(
     mode = "position-force" if scenario.force_control.enabled else "position"
     diagram.set_name(f"puma_massage[{scenario.path.surface}, {scenario.contact.model}, {mode}]")
     return PumaMassageDiagram(
+        scenario=scenario,
         diagram=diagram,
         plant=plant,
         puma=puma,
@@ -311,30 +320,8 @@ class PumaRun:
         return cols
 
 
-def SimulatePumaMassage(
-    scenario: PumaScenario,
-    *,
-    meshcat: Meshcat | None = None,
-    record: bool = False,
-    progress: bool | None = None,
-) -> tuple[PumaRun, PumaMassageDiagram]:
-    """Builds and runs one scenario; returns the logged run and the built Diagram."""
-    import time
-
-    from workbench.simulation import RunDiagram
-
-    built = MakePumaMassageDiagram(scenario, meshcat=meshcat)
-    start = time.perf_counter()
-
-    simulator = RunDiagram(
-        built.diagram,
-        scenario.sim_duration,
-        label=built.diagram.get_name(),
-        progress=progress,
-        recording=built.meshcat if record else None,
-    )
-    wall = time.perf_counter() - start
-    context = simulator.get_context()
+def ReadPumaRun(built: PumaMassageDiagram, context, wall_time: float = 0.0) -> PumaRun:
+    """The logged signals of a run of `built` (its loggers read from the root `context`)."""
 
     def log(name):
         logger = built.loggers[name]
@@ -348,9 +335,9 @@ def SimulatePumaMassage(
     if built.station.switch is not None:
         tool_force, mode_log = log("tool_force")[1][:n, 0], log("mode")[1][:n, 0]
     else:
-        tool_force, mode_log = np.full(n, -scenario.tool.preload), np.zeros(n)
+        tool_force, mode_log = np.full(n, -built.scenario.tool.preload), np.zeros(n)
     # Model-instance state is [q1..q6, d7, v1..v6, ḋ7].
-    run = PumaRun(
+    return PumaRun(
         t=t[:n],
         q=state[:n, 0:6],
         v=state[:n, 7:13],
@@ -362,12 +349,49 @@ def SimulatePumaMassage(
         tool_force=tool_force,
         mode=mode_log,
         plan=built.plan,
-        wall_time=wall,
+        wall_time=wall_time,
         switch_time=_first_time(t[:n], mode_log == 1.0),
     )
-    return run, built
+
+
+def PumaRunMetrics(run: PumaRun, scenario: PumaScenario) -> dict:
+    """Chapter 1's standard metrics of one run: the normal force over the traverse (all of
+    the run when it ends before the traverse starts) and, under force control, its error
+    against f_d; peak tracking errors and drive torques."""
+    window = _clipped(run.plan.traverse_window, run.t)
+    metrics = {
+        "window_s": list(window),
+        "normal_force_N": signal_stats(run.t, run.contact[:, 4], window),
+        "max_tracking_error_rad": max_tracking_error(run.q, run.q_desired).tolist(),
+        "peak_torque_Nm": peak_abs(run.torque[1:]).tolist() if len(run.t) > 1 else None,
+    }
+    if scenario.force_control.enabled:
+        error = relative_force_error(
+            run.t, run.contact[:, 4], scenario.force_control.desired_force, window
+        )
+        metrics["max_force_error_rel"] = error["max_rel"]
+        metrics["rms_force_error_rel"] = error["rms_rel"]
+    return metrics
+
+
+def _clipped(window: tuple[float, float], t: np.ndarray) -> tuple[float, float]:
+    t0, t1 = max(window[0], float(t[0])), min(window[1], float(t[-1]))
+    return (t0, t1) if t0 <= t1 else (float(t[0]), float(t[-1]))
 
 
 def _first_time(t: np.ndarray, flags: np.ndarray) -> float | None:
     """The first logged time at which flags hold (so accurate to one log period)."""
     return float(t[np.argmax(flags)]) if flags.any() else None
+
+
+CHAPTER = Chapter(
+    name="puma",
+    number=1,
+    title="PUMA 560 massage arm on compliant tissue, position and position-force control",
+    schema=PumaScenario,
+    plan=PlanPumaPath,
+    make_station=MakeBarePumaDiagram,
+    make_diagram=MakePumaMassageDiagram,
+    read_run=ReadPumaRun,
+    metrics=PumaRunMetrics,
+)

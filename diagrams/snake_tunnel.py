@@ -20,7 +20,6 @@ spreads the acceleration jump over one sampling period.
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,12 +38,15 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.clearance import ClearanceMonitor, ContactForceMonitor, centerline_clearance
+from workbench.diagrams.chapter import Chapter
 from workbench.diagrams.snake_scenario import SnakeScenario
 from workbench.errors import bad_value
 from workbench.kinematics.snake import FtlMotion, follow_the_leader_rates
+from workbench.metrics import max_tracking_error
 from workbench.planning.tangent_arc import TangentArcPath, plan_path
 from workbench.planning.time_laws import quintic_blend
 from workbench.planning.tunnel import TunnelConfig, load_tunnel, wall_distance
+from workbench.snake_metrics import peak_efforts
 from workbench.snake_model import (
     AddSnake,
     AddTunnelWalls,
@@ -350,6 +352,11 @@ class SnakeTunnelDiagram:
     station: SnakeStation
     clearance: ClearanceMonitor
     contact: ContactForceMonitor
+    scenario: SnakeScenario = None
+
+    def CreateInitialContext(self):
+        """The Diagram's default context: the arm at rest on the reference's first sample."""
+        return self.diagram.CreateDefaultContext()
 
 
 def MakeBareSnakeDiagram(scenario: SnakeScenario) -> tuple[Diagram, SnakeStation]:
@@ -432,6 +439,7 @@ def MakeSnakeTunnelDiagram(
         station=station,
         clearance=clearance,
         contact=contact,
+        scenario=scenario,
     )
 
 
@@ -540,28 +548,8 @@ def tip_positions(q: np.ndarray, link_lengths: np.ndarray) -> np.ndarray:
     return np.stack([q[:, 0] + np.cos(psi) * u, q[:, 1] + w, -np.sin(psi) * u], axis=1)
 
 
-def SimulateSnakeTunnel(
-    scenario: SnakeScenario,
-    *,
-    meshcat: Meshcat | None = None,
-    record: bool = False,
-    progress: bool | None = None,
-) -> tuple[SnakeRun, SnakeTunnelDiagram]:
-    """Builds and runs one scenario; returns the logged run and the built Diagram."""
-    from workbench.simulation import RunDiagram
-
-    built = MakeSnakeTunnelDiagram(scenario, meshcat=meshcat)
-
-    start = time.perf_counter()
-    simulator = RunDiagram(
-        built.diagram,
-        scenario.sim_duration,
-        label=built.diagram.get_name(),
-        progress=progress,
-        recording=built.meshcat if record else None,
-    )
-    wall = time.perf_counter() - start
-    context = simulator.get_context()
+def ReadSnakeRun(built: SnakeTunnelDiagram, context, wall_time: float = 0.0) -> SnakeRun:
+    """The logged signals of a run of `built` (its loggers read from the root `context`)."""
 
     def log(name):
         data = built.loggers[name].FindLog(context)
@@ -573,7 +561,7 @@ def SimulateSnakeTunnel(
     nq = built.plan.q.shape[1]
     lengths = built.plan.link_lengths
     q, desired = state[:n, :nq], logs["desired"][:n]
-    run = SnakeRun(
+    return SnakeRun(
         t=t[:n],
         q=q,
         v=state[:n, nq:],
@@ -588,10 +576,36 @@ def SimulateSnakeTunnel(
         ),
         tip=tip_positions(q, lengths),
         tip_desired=tip_positions(desired[:, :nq], lengths),
-        gravity=scenario.gravity_label,
-        drive=scenario.drive.kind,
+        gravity=built.scenario.gravity_label,
+        drive=built.scenario.drive.kind,
         joint_names=built.snake.joint_names,
         plan=built.plan,
-        wall_time=wall,
+        wall_time=wall_time,
     )
-    return run, built
+
+
+def SnakeRunMetrics(run: SnakeRun, scenario: SnakeScenario) -> dict:
+    """Chapter 3's standard metrics of one run: the least link–wall clearance (Drake's
+    signed distance of the capsules to the walls), the largest contact force, the peak joint
+    torques and the largest joint tracking error."""
+    i = int(np.argmin(run.clearance))
+    return {
+        "min_clearance_m": float(run.clearance[i]),
+        "min_clearance_time_s": float(run.t[i]),
+        "max_contact_force_N": run.max_contact_force,
+        "peak_torques": peak_efforts(run.t, run.torque, run.joint_names),
+        "max_tracking_error": max_tracking_error(run.q, run.q_desired).tolist(),
+    }
+
+
+CHAPTER = Chapter(
+    name="snake",
+    number=3,
+    title="Hyper-redundant planar arm through a tunnel on the tangent-and-arc planner",
+    schema=SnakeScenario,
+    plan=PlanSnakePath,
+    make_station=MakeBareSnakeDiagram,
+    make_diagram=MakeSnakeTunnelDiagram,
+    read_run=ReadSnakeRun,
+    metrics=SnakeRunMetrics,
+)

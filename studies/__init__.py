@@ -1,39 +1,36 @@
-"""Registered studies: each runs scenarios, writes CSV, PNG and summary.json into a folder.
+"""Registered studies: every module of this package that defines a `STUDY` record.
 
-A study module defines NAME, DESCRIPTION, `run(out_dir, *, quick, overrides, progress) ->
-summary dict`, and `claims(summary) -> list[ClaimResult]` for the reproduction report.
+A study runs scenarios and writes CSV, PNG and summary.json into a folder of its own
+(`workbench.studies.study.Study`); adding one is adding a module with its record.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
-from types import ModuleType
+import pkgutil
 
 from workbench.errors import bad_value
-
-_MODULES = [
-    "workbench.studies.puma_position",
-    "workbench.studies.puma_force",
-    "workbench.studies.puma_force_gains",
-    "workbench.studies.puma_knots",
-    "workbench.studies.puma_tissue",
-    "workbench.studies.puma_breathing",
-    "workbench.studies.mango_workspace",
-    "workbench.studies.mango_carry",
-    "workbench.studies.mango_sweep",
-    "workbench.studies.snake_tunnel",
-    "workbench.studies.snake_links",
-]
+from workbench.studies.study import Study
 
 
-def studies() -> dict[str, ModuleType]:
-    """All registered study modules by NAME."""
-    modules = [importlib.import_module(m) for m in _MODULES]
-    return {m.NAME: m for m in modules}
+@functools.cache
+def studies() -> dict[str, Study]:
+    """All registered studies by name, in the order `reproduce` runs them: by chapter, then
+    by name."""
+    found = []
+    for info in pkgutil.iter_modules(__path__):
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        if isinstance(getattr(module, "STUDY", None), Study):
+            found.append(module.STUDY)
+    return {s.name: s for s in sorted(found, key=lambda s: (s.chapter, s.name))}
 
 
-def get_study(name: str) -> ModuleType:
+def get_study(name: str) -> Study:
     registry = studies()
     if name not in registry:
         raise bad_value("study", name, f"unknown; valid names: {', '.join(sorted(registry))}")
     return registry[name]
+
+
+__all__ = ["Study", "get_study", "studies"]

@@ -44,6 +44,7 @@ from workbench.mango_metrics import (
 from workbench.mango_model import BOX_FRICTION, BOX_MASS
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.scenario_io import scenario_to_dict
+from workbench.studies.study import Study
 
 NAME = "mango-carry"
 DESCRIPTION = "2.3: two ManGo robots carry the box corner to corner (Fig. 2.12-2.14), claim C5"
@@ -83,7 +84,7 @@ def run(
     """Runs the four cases in this process (the plots need whole runs) and writes `out_dir`
     whole or not at all; the sweep-engine options are accepted and unused."""
     del executor, workers, dask
-    entry = get_scenario(SCENARIO) if _registered() else _entry()
+    entry = get_scenario(SCENARIO)
     settings = {**(QUICK if quick else {}), **(overrides or {})}
     entry.check(settings)  # bad input fails before the first run
     cases = []
@@ -112,27 +113,6 @@ def run(
         _plots(tmp, cases)
         write_json(tmp / "summary.json", summary)
     return summary
-
-
-def _registered() -> bool:
-    from workbench.diagrams import scenarios
-
-    return SCENARIO in scenarios()
-
-
-def _entry():
-    """The scenario entry built here until the lead registers it in diagrams/__init__.py."""
-    from workbench.diagrams import ScenarioEntry
-    from workbench.diagrams.mango_carry import (
-        MakeMangoCarryDiagram,
-        PlanMangoCarry,
-        SimulateMangoCarry,
-    )
-    from workbench.diagrams.mango_scenario import MangoScenario
-
-    return ScenarioEntry(
-        SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
-    )
 
 
 def closed_forms(scenario) -> dict:
@@ -361,3 +341,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             "not at the start.",
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=2,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

@@ -25,7 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from workbench.claims import ClaimResult
+from workbench.diagrams import get_scenario
 from workbench.outputs import atomic_directory, provenance, write_json
+from workbench.studies.study import Study
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "mango-sweep"
@@ -50,24 +52,6 @@ FIXED = {
 }
 
 
-def _entry():
-    from workbench.diagrams import ScenarioEntry, scenarios
-
-    registry = scenarios()
-    if SCENARIO in registry:
-        return registry[SCENARIO]
-    from workbench.diagrams.mango_carry import (
-        MakeMangoCarryDiagram,
-        PlanMangoCarry,
-        SimulateMangoCarry,
-    )
-    from workbench.diagrams.mango_scenario import MangoScenario
-
-    return ScenarioEntry(
-        SCENARIO, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
-    )
-
-
 def case(params: dict) -> CaseResult:
     """One carry; module-level so sweep workers can import it."""
     from workbench.mango_metrics import normal_litres, pose_tracking_error
@@ -84,7 +68,7 @@ def case(params: dict) -> CaseResult:
             "drive.stroke_gains.k_d": base.k_d * scale,
         }
     )
-    entry = _entry()
+    entry = get_scenario(SCENARIO)
     scenario = entry.load(overrides)
     run, _ = entry.simulate(scenario)
     moving = (run.t >= scenario.path.start_time) & (run.t <= scenario.move_end)
@@ -128,7 +112,7 @@ def run(
     from workbench.scenario_io import scenario_to_dict
 
     settings = {**FIXED, **(overrides or {})}
-    scenario = _entry().check(settings)  # bad input fails here, not in a worker
+    scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
     grid = {
         "duration": list(QUICK_DURATIONS if quick else DURATIONS),
         "supply_gauge": list(QUICK_SUPPLY_GAUGE if quick else SUPPLY_GAUGE),
@@ -237,3 +221,13 @@ def claims(summary: dict) -> list[ClaimResult]:
     """Backs no claim of the text (the text does not model the drive)."""
     del summary
     return []
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=2,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

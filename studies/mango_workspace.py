@@ -34,6 +34,7 @@ from workbench.claims import ClaimResult  # noqa: E402
 from workbench.errors import bad_value  # noqa: E402
 from workbench.kinematics import mango  # noqa: E402
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json  # noqa: E402
+from workbench.studies.study import Study
 
 NAME = "mango-workspace"
 DESCRIPTION = "2.1: ManGo's reach over the 500 x 500 mm square vs strokes and travel, claim C6"
@@ -407,3 +408,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             "Appendix 1's path crosses (other readings in summary.json, 'placements').",
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=2,
+    scenarios=(),
+    run=run,
+    claims=claims,
+)

@@ -20,6 +20,7 @@ import numpy as np
 
 from workbench.force_metrics import force_tracking
 from workbench.outputs import atomic_directory, provenance, write_json
+from workbench.studies.study import Study
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "puma-breathing"
@@ -164,3 +165,13 @@ def _plots(folder: Path, result, amplitudes, frequencies, scenario) -> None:
 
 def claims(summary: dict) -> list:
     return []
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=1,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

@@ -22,6 +22,7 @@ import numpy as np
 from workbench.claims import ClaimResult
 from workbench.force_metrics import force_tracking
 from workbench.outputs import atomic_directory, provenance, write_json
+from workbench.studies.study import Study
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "puma-force"
@@ -199,3 +200,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             "mid-chord; the hydroelastic force grows ≈ quadratically with depth and errs more.",
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=1,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

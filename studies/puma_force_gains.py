@@ -47,6 +47,7 @@ from workbench.force_metrics import (
     step_response,
 )
 from workbench.outputs import atomic_directory, provenance, write_json
+from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "puma-force-gains"
@@ -471,3 +472,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             "overestimate t_s by 20–60 %. 'holds' is judged on the nominal ζ.",
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=1,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

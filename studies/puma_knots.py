@@ -51,6 +51,7 @@ from workbench.knot_error import (
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.planning.surface_paths import make_surface
 from workbench.scenario_io import scenario_to_dict
+from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "puma-knots"
@@ -543,3 +544,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             ),
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=1,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

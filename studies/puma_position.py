@@ -24,6 +24,7 @@ from workbench.metrics import max_tracking_error, peak_abs, signal_stats, trimme
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.plotting import plot_joint_panels, plot_series
 from workbench.scenario_io import scenario_to_dict
+from workbench.studies.study import Study
 
 NAME = "puma-position"
 DESCRIPTION = "1.2.5: position control on the sphere and the zSurface (Fig. 1.12-1.15), claim C1"
@@ -202,3 +203,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             "2 mrad here), a tenth of a millimetre at the tool against a 2 mm immersion.",
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=1,
+    scenarios=tuple(dict.fromkeys(name for _, name, _ in CASES)),
+    run=run,
+    claims=claims,
+)

@@ -44,6 +44,7 @@ from workbench.contact.config import ContactConfig  # noqa: E402
 from workbench.contact.surfaces import SphereSurface, ZSurface  # noqa: E402
 from workbench.errors import bad_value  # noqa: E402
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json  # noqa: E402
+from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep  # noqa: E402
 from workbench.tissue_metrics import (  # noqa: E402
     effective_radius,
@@ -514,3 +515,13 @@ def _plot_modulus(path, config: ContactConfig, e: dict) -> None:
 def claims(summary: dict) -> list[ClaimResult]:
     """None: this study illustrates law (9) and its hydroelastic calibration."""
     return []
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=1,
+    scenarios=(),
+    run=run,
+    claims=claims,
+)

@@ -30,6 +30,7 @@ from workbench.claims import ClaimResult
 from workbench.outputs import atomic_directory, provenance, write_json
 from workbench.planning.tangent_arc import appendix2_radii
 from workbench.snake_metrics import KGF, inverse_dynamics_torques, peak_efforts
+from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "snake-links"
@@ -419,3 +420,13 @@ def claims(summary: dict) -> list[ClaimResult]:
             "base, so the peak grows about as n². Same tip time law for every n (the scenario's).",
         )
     ]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=3,
+    scenarios=(SCENARIO,),
+    run=run,
+    claims=claims,
+)

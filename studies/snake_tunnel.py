@@ -42,6 +42,7 @@ from workbench.snake_metrics import (
     peak_efforts,
     step_continuity,
 )
+from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "snake-tunnel"
@@ -722,3 +723,13 @@ def claims(summary: dict) -> list[ClaimResult]:
         "(summary.json, 'carriage') come on top of them.",
     )
     return [c7, c8, c9]
+
+
+STUDY = Study(
+    name=NAME,
+    description=DESCRIPTION,
+    chapter=3,
+    scenarios=tuple(SCENARIOS.values()),
+    run=run,
+    claims=claims,
+)

@@ -9,13 +9,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from workbench.diagrams import ScenarioEntry
-from workbench.diagrams.mango_carry import (
-    MakeMangoCarryDiagram,
-    PlanMangoCarry,
-    SimulateMangoCarry,
-)
-from workbench.diagrams.mango_scenario import MangoScenario
+from workbench.diagrams import get_scenario
+from workbench.diagrams.mango_carry import MakeMangoCarryDiagram
 from workbench.errors import WorkbenchInputError
 from workbench.mango_metrics import pose_tracking_error
 from workbench.mango_model import BOX_MASS
@@ -24,10 +19,7 @@ G = 9.81
 
 
 def _entry(name="mango-carry"):
-    # What the lead registers in diagrams/__init__.py.
-    return ScenarioEntry(
-        name, 2, MangoScenario, MakeMangoCarryDiagram, SimulateMangoCarry, PlanMangoCarry
-    )
+    return get_scenario(name)
 
 
 def _run(name="mango-carry", **overrides):

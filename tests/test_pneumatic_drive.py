@@ -19,12 +19,11 @@ from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from workbench.diagrams import scenarios
+from workbench.diagrams import get_scenario, scenarios
 from workbench.diagrams.mango_carry import (
     MakeMangoCarryDiagram,
     PlanMangoCarry,
     ReadMangoRun,
-    SimulateMangoCarry,
 )
 from workbench.errors import WorkbenchInputError
 from workbench.mango_model import mango_plant_config
@@ -199,7 +198,10 @@ def test_the_scenarios_own_step_keeps_the_studys_measures():
     own = scenarios()["mango-carry"].load({})
     fine = scenarios()["mango-carry"].load({"time_step": 0.0005, "drive.substeps": 1})
     assert own.time_step / own.drive.substeps == pytest.approx(0.001)
-    runs = {s.time_step: (SimulateMangoCarry(s, progress=False)[0], s) for s in (own, fine)}
+    runs = {
+        s.time_step: (get_scenario("mango-carry").simulate(s, progress=False)[0], s)
+        for s in (own, fine)
+    }
     metrics = {h: case_metrics(run, s, PlanMangoCarry(s)) for h, (run, s) in runs.items()}
     m_own, m_fine = metrics[own.time_step], metrics[fine.time_step]
     peaks = [key for key in m_fine["grasp_forces_N"] if "_S_" in key]

@@ -10,7 +10,9 @@ from workbench.diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassage
 from workbench.kinematics import puma
 
 
-@pytest.mark.parametrize("name", sorted(n for n, e in scenarios().items() if e.chapter == 1))
+@pytest.mark.parametrize(
+    "name", sorted(n for n, e in scenarios().items() if e.chapter_name == "puma")
+)
 def test_every_chapter_1_scenario_runs(name):
     entry = get_scenario(name)
     run, built = entry.simulate(entry.load({"duration": 0.05}))

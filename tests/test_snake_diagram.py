@@ -10,14 +10,10 @@ import pytest
 from numpy.testing import assert_allclose
 
 import workbench.diagrams
-from workbench.diagrams import SCENARIO_DIR, ScenarioEntry
+from workbench.diagrams import SCENARIO_DIR, ScenarioEntry, get_scenario
+from workbench.diagrams.chapter import Simulate
 from workbench.diagrams.snake_scenario import SnakeScenario
-from workbench.diagrams.snake_tunnel import (
-    KGF,
-    MakeSnakeTunnelDiagram,
-    PlanSnakePath,
-    SimulateSnakeTunnel,
-)
+from workbench.diagrams.snake_tunnel import CHAPTER, KGF
 from workbench.kinematics.snake import forward_kinematics_planar
 from workbench.scenario_io import load_scenario
 
@@ -27,9 +23,11 @@ def _scenario(name="snake-tunnel-lab", **overrides) -> SnakeScenario:
 
 
 def _entry(name="snake-tunnel-lab") -> ScenarioEntry:
-    return ScenarioEntry(
-        name, 3, SnakeScenario, MakeSnakeTunnelDiagram, SimulateSnakeTunnel, PlanSnakePath
-    )
+    return get_scenario(name)
+
+
+def SimulateSnakeTunnel(scenario: SnakeScenario, **kwargs):
+    return Simulate(CHAPTER, scenario, **kwargs)
 
 
 @pytest.fixture(scope="module")

@@ -179,8 +179,9 @@ def test_horizontal_static_torques_closed_form():
 
 def test_inverse_dynamics_equals_the_simulated_computed_torque():
     from workbench.diagrams import SCENARIO_DIR
+    from workbench.diagrams.chapter import Simulate
     from workbench.diagrams.snake_scenario import SnakeScenario
-    from workbench.diagrams.snake_tunnel import SimulateSnakeTunnel
+    from workbench.diagrams.snake_tunnel import CHAPTER
     from workbench.scenario_io import load_scenario
     from workbench.snake_metrics import inverse_dynamics_torques
 
@@ -192,7 +193,7 @@ def test_inverse_dynamics_equals_the_simulated_computed_torque():
     scenario = load_scenario(
         SnakeScenario, SCENARIO_DIR / "snake-tunnel-lab.yaml", {"duration": 2.0}
     )
-    run, built = SimulateSnakeTunnel(scenario)
+    run, built = Simulate(CHAPTER, scenario)
     plan = built.plan
     tau = inverse_dynamics_torques(built.station.control_plant, plan.q, plan.v, plan.a)
     rows = np.searchsorted(plan.times, run.t - 1e-9)

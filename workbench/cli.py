@@ -163,8 +163,8 @@ def _cmd_list(args) -> int:
     for name, entry in sorted(scenarios().items()):
         print(f"  {name:28s} {entry.description}")
     print("studies:")
-    for name, module in sorted(studies().items()):
-        print(f"  {name:28s} {module.DESCRIPTION}")
+    for name, study in sorted(studies().items()):
+        print(f"  {name:28s} {study.description}")
     return 0
 
 
@@ -223,9 +223,9 @@ def _cmd_study(args) -> int:
 
     study = get_study(args.name)
     _check_out_dir(args.out)
-    out = args.out / study.NAME
+    out = args.out / study.name
     study.run(out, quick=args.quick, overrides=_overrides(args), **_executor(args))
-    print(f"{study.NAME}: wrote {out}")
+    print(f"{study.name}: wrote {out}")
     return 0
 
 
@@ -252,7 +252,7 @@ def _cmd_reproduce(args) -> int:
             print(f"reproduce: {name} FAILED: {e}", file=sys.stderr)
             continue
         results += study.claims(summary)
-        done[name] = study.DESCRIPTION
+        done[name] = study.description
         print(f"reproduce: {name} done in {time.perf_counter() - start:.0f} s", flush=True)
     text = render_report(
         results, quick=args.quick, provenance=provenance(), failures=failures, studies=done

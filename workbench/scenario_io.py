@@ -35,12 +35,13 @@ def parse_overrides(items: typing.Iterable[str]) -> dict[str, object]:
     return overrides
 
 
-def load_scenario(schema: type, filename: Path | str, overrides: dict[str, object] | None = None):
-    """Reads `filename` as `schema`, applies dotted `overrides`, validates, and returns it.
+HEADER_KEYS = ("chapter",)
+"""Keys of a scenario file that are not fields of its schema: `chapter` routes the file to its
+chapter's schema (`workbench.diagrams`)."""
 
-    The schema's `validate()` method (if any) is called last, so range checks live beside
-    the fields they guard.
-    """
+
+def read_mapping(filename: Path | str) -> dict:
+    """A scenario file's YAML mapping (raises one line naming the file if it is not one)."""
     filename = Path(filename)
     try:
         text = filename.read_text()
@@ -54,6 +55,29 @@ def load_scenario(schema: type, filename: Path | str, overrides: dict[str, objec
         ) from None
     if not isinstance(data, dict):
         raise bad_value("scenario file", filename.name, "must hold a YAML mapping of fields")
+    return data
+
+
+def read_header(filename: Path | str) -> dict:
+    """A scenario file's `chapter` and `description`, for listings: an unreadable file gives a
+    description that says so (and no chapter) instead of raising."""
+    try:
+        data = read_mapping(filename)
+    except WorkbenchInputError as e:
+        return {"description": f"(unreadable: {str(e)[:80]})"}
+    return {k: data[k] for k in ("chapter", "description") if k in data}
+
+
+def load_scenario(schema: type, filename: Path | str, overrides: dict[str, object] | None = None):
+    """Reads `filename` as `schema`, applies dotted `overrides`, validates, and returns it.
+
+    The header keys (`chapter`) are dropped: they say which schema, not what is in it. The
+    schema's `validate()` method (if any) is called last, so range checks live beside the
+    fields they guard.
+    """
+    data = read_mapping(filename)
+    for key in HEADER_KEYS:
+        data.pop(key, None)
     _check_keys(schema, data, prefix="")
     for key, value in (overrides or {}).items():
         _set_dotted(schema, data, key, _plain(value))

@@ -1,5 +1,6 @@
 # Chapter 2's claim that (28)-(30) extend to any number of robots: three ManGo robots carry
 # the box along Appendix 1's path; the third grips its front face (+y_G, along the path).
+chapter: mango
 description: "2.2.2: three ManGo robots carry the box along Appendix 1's path, pneumatic drive"
 time_step: 0.004          # [s] plant step: peak grasp forces within 0.021 N (start peaks 0.010 N), the box's
                           # error within 0.02 mm of a 0.25 ms step's (benchmarks/bench_mango_time_step.py)

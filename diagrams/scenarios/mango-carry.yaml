@@ -1,5 +1,6 @@
 # Chapter 2 (2.2.2-2.3, Appendix 1): two ManGo robots carry the 0.6 kg box corner to corner
 # of the 0.5 x 0.5 m square in 5 s with a set orientation, the box lying on the table.
+chapter: mango
 description: "2.3: two ManGo robots carry the 0.6 kg box corner to corner (Appendix 1), pneumatic drive"
 time_step: 0.004          # [s] plant step: peak grasp forces within 0.016 N (start peaks 0.002 N), the box's
                           # error within 0.02 mm of a 0.25 ms step's; the seal friction, explicit in the step,

@@ -1,6 +1,7 @@
 # The patient breathes: the arc of puma-sphere-position (h = 2 mm, so c·h = f_d = 20 N) while
 # the tissue moves ±3 mm along its normal at 0.25 Hz. Position–force control on; the study
 # puma-breathing compares it with position control over amplitude × frequency.
+chapter: puma
 description: "Breathing tissue (3 mm, 0.25 Hz) under the arc of 1.2.5, position-force control"
 time_step: 0.001
 path:

@@ -4,6 +4,7 @@
 # start: the tool rests on its far stop until it meets the tissue; the arm's programme leaves
 # it tool.standoff = 10 mm of travel to retract). `--set force_control.enabled=false` gives
 # the same tip path under position control alone (tool on its retracted stop).
+chapter: puma
 description: "1.2.9: 7 knots over a π arc, h = 5 mm, position-force control with f_d = 20 N"
 time_step: 0.001
 path:

@@ -1,6 +1,7 @@
 # Experiment 1.2.5: position control on the sphere (surface A), immersion h = 2 mm.
 # Contact c = 10000 N/m, k = 100 N·s/m, f = 0.25 (eq. 9–10); drives and PD gains of 1.2.5
 # (b1 = 4000, b2 = 1000, k1/k2 per joint) are DriveConfig's defaults.
+chapter: puma
 description: "1.2.5: PUMA tool along an arc over the sphere, h = 2 mm, position control"
 time_step: 0.001
 path:

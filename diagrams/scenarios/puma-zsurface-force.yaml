@@ -1,6 +1,7 @@
 # Position–force control along the section of the sinusoidal zSurface of
 # puma-zsurface-position: the arm follows the programme (knots 2 mm deep, spline, tool along
 # the local normal), the tool joint holds f_d = 20 N under law (14) through the relief.
+chapter: puma
 description: "PUMA tool along the zSurface section under position-force control, f_d = 20 N"
 time_step: 0.001
 path:

@@ -1,6 +1,7 @@
 # Position control along a section of the sinusoidal zSurface (surface B), h = 2 mm.
 # The section x = 0, y from 0.35 to 0.65 m crosses two thirds of a period of the sin²(7(y − y0))
 # relief (33 mm peak to trough).
+chapter: puma
 description: "PUMA tool along a section of the sinusoidal zSurface, h = 2 mm, position control"
 time_step: 0.001
 path:

@@ -2,6 +2,7 @@
 # Claim C9: drives of at most 45 kgf·cm (4.41 N·m). Radius r_4 = 0.057 m of appendix2_radii
 # (the largest planned clearance of the nine). The tip speed is ours (the text gives none):
 # 1.44 m of travel in 10 s, peak 0.27 m/s.
+chapter: snake
 description: "3.3: 7 × 0.1 m × 0.15 kg SnakeMan through the Appendix 2 tunnel (computed torque)"
 time_step: 0.001
 log_period: 0.01

@@ -1,6 +1,7 @@
 # 3.3: the UM run, 17 links of 1 m and 1.5 kg through the Appendix 2 tunnel ×10.
 # Claim C9: torques below 60 kgf·m (588 N·m). Radius r_4 = 0.57 m (appendix2_radii(1.0)).
 # The tip speed is ours (the text gives none): 14.4 m of travel in 30 s, peak 0.9 m/s.
+chapter: snake
 description: "3.3: 17 × 1 m × 1.5 kg arm through the Appendix 2 tunnel ×10 (the UM run)"
 time_step: 0.001
 log_period: 0.02
