@@ -62,7 +62,7 @@ def _run(name: str, step: tuple, repeats: int, overrides: dict) -> tuple[dict, d
     h, substeps, control_period = step
     scenario = get_scenario(name).load(
         {
-            "time_step": h,
+            "plant.time_step": h,
             "drive.substeps": substeps,
             "drive.control_period": control_period,
             "drive.kind": "pneumatic",

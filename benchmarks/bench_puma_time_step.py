@@ -32,7 +32,7 @@ def _run(name: str, time_step: float, repeats: int) -> dict:
     from workbench.force_metrics import force_tracking
 
     entry = get_scenario(name)
-    scenario = entry.load({"time_step": time_step, "contact.model": "hydroelastic"})
+    scenario = entry.load({"plant.time_step": time_step, "contact.model": "hydroelastic"})
     walls = []
     for _ in range(repeats):
         run, _ = entry.simulate(scenario, progress=False)

@@ -85,7 +85,7 @@ def _diagram(name: str, repeats: int, overrides: dict) -> dict:
     return {
         "scenario": name,
         "drive": scenario.drive.kind,
-        "gravity": scenario.gravity,
+        "gravity": scenario.gravity_setting,
         "time_step_s": scenario.time_step,
         "log_period_s": scenario.log_period,
         "build_and_plan_s": build,

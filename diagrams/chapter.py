@@ -84,6 +84,7 @@ def Simulate(
         label=built.diagram.get_name(),
         progress=progress,
         recording=built.meshcat if record else None,
+        config=scenario.simulator,
     )
     wall = time.perf_counter() - start
     return chapter.read_run(built, simulator.get_context(), wall), built

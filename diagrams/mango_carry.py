@@ -43,7 +43,7 @@ from workbench.errors import WorkbenchInputError, bad_value
 from workbench.grasp import AddMangoCarryScene, GraspForces, MangoCarryScene
 from workbench.kinematics import mango
 from workbench.mango_metrics import pose_tracking_error, signed_peak
-from workbench.mango_model import BOX_MASS, BOX_SIZE, mango_plant_config
+from workbench.mango_model import BOX_MASS, BOX_SIZE
 from workbench.planning.cooperative import (
     BodyPath,
     CooperativePlan,
@@ -225,9 +225,7 @@ def AddMangoStation(
     drive = scenario.drive
     pneumatic = drive.kind == "pneumatic"
 
-    config = mango_plant_config(scenario.time_step)
-    config.discrete_contact_approximation = scenario.contact_approximation
-    plant, scene_graph = AddMultibodyPlant(config, builder)
+    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -scenario.gravity])
     scene = AddMangoCarryScene(plant, carry.bases, carry.grasps)
     for robot in scene.robots:

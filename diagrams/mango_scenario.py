@@ -11,7 +11,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from workbench.drake_configs import (
+    SAP_APPROXIMATIONS,
+    MultibodyPlantConfig,
+    SimulatorConfig,
+    check_plant_config,
+    check_simulator_config,
+)
 from workbench.errors import bad_value
+from workbench.mango_model import mango_plant_config
 from workbench.planning.cooperative import APPENDIX1_START_XY, APPENDIX1_TRAVEL
 from workbench.pneumatic_params import (
     PneumaticDriveParams,
@@ -21,7 +29,14 @@ from workbench.pneumatic_params import (
 from workbench.sampling import whole_steps
 
 DRIVE_KINDS = ("pneumatic", "ideal")
-CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
+CONTACT_APPROXIMATIONS = SAP_APPROXIMATIONS
+
+
+def mango_scenario_plant_config() -> MultibodyPlantConfig:
+    """Chapter 2's plant: `mango_plant_config` at a 1 ms step with the "lagged" friction cone."""
+    config = mango_plant_config(0.001)
+    config.discrete_contact_approximation = "lagged"
+    return config
 
 
 def _finite_list(name: str, value, size: int, unit: str) -> None:
@@ -165,9 +180,17 @@ class MangoScenario:
     """Simulated time [s]; None = the move's end plus `settle_time`."""
     settle_time: float = 0.5
     """Time simulated after the move ends when `duration` is None [s]."""
-    time_step: float = 0.001
-    """Discrete step of the plant (SAP) and of the pneumatic drive's update [s] (the chambers
-    take `drive.substeps` flow steps in it; the controller keeps `drive.control_period`)."""
+    plant: MultibodyPlantConfig = field(default_factory=mango_scenario_plant_config)
+    """Drake's plant settings. `plant.time_step` is the discrete step of the plant (SAP) and
+    of the pneumatic drive's update [s] (the chambers take `drive.substeps` flow steps in it;
+    the controller keeps `drive.control_period`). `plant.discrete_contact_approximation`:
+    all three choices are solved by SAP (which the grasp constraints need). "sap" and
+    "similar" make a sliding box glide: their convex friction cone lifts it off the table by
+    ~h·μ·v_t (tens of µm here), handing its weight to the grippers; "lagged" (friction cone
+    from the previous step's normal force, the default) does not. The output ports stay
+    unsampled (`workbench.mango_model.mango_plant_config`)."""
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    """Drake's Simulator settings."""
     log_period: float = 0.01
     """Sampling period of the logged signals [s], a whole multiple of time_step. (The plant's
     output ports are unsampled, `mango_plant_config`: a log between two steps would solve a
@@ -175,11 +198,6 @@ class MangoScenario:
     extra solve.)"""
     gravity: float = 9.81
     """Gravity along −z [m/s²]."""
-    contact_approximation: str = "lagged"
-    """The discrete plant's contact approximation, all solved by SAP (which the grasp
-    constraints need). "sap" and "similar" make a sliding box glide: their convex friction
-    cone lifts it off the table by ~h·μ·v_t (tens of µm here), handing its weight to the
-    grippers; "lagged" (friction cone from the previous step's normal force) does not."""
     path: MangoPathConfig = field(default_factory=MangoPathConfig)
     robots: list[MangoRobotConfig] = field(default_factory=list)
     """The robots; empty = Appendix 1's two (`appendix1_bases`, `appendix1_grasps`)."""
@@ -192,8 +210,13 @@ class MangoScenario:
             raise bad_value("duration", self.duration, "a time in (0, 120] s (or null)")
         if not (math.isfinite(self.settle_time) and 0.0 <= self.settle_time <= 60.0):
             raise bad_value("settle_time", self.settle_time, "a time in [0, 60] s")
-        if not (math.isfinite(self.time_step) and 0.0 < self.time_step <= 0.005):
-            raise bad_value("time_step", self.time_step, "a step in (0, 0.005] s")
+        check_plant_config(
+            self.plant,
+            max_time_step=0.005,
+            sampled_ports=False,
+            why_ports="the drive's update must read the state the plant's step starts from",
+        )
+        check_simulator_config(self.simulator)
         if not (self.log_period <= 1.0 and whole_steps(self.log_period, self.time_step)):
             raise bad_value(
                 "log_period",
@@ -203,12 +226,6 @@ class MangoScenario:
             )
         if not math.isfinite(self.gravity) or self.gravity < 0:
             raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
-        if self.contact_approximation not in CONTACT_APPROXIMATIONS:
-            raise bad_value(
-                "contact_approximation",
-                self.contact_approximation,
-                f"one of {', '.join(CONTACT_APPROXIMATIONS)}",
-            )
         self.path.validate()
         if len(self.robots) == 1:
             raise bad_value("robots", "1 robot", "at least two (or empty for Appendix 1's two)")
@@ -223,6 +240,11 @@ class MangoScenario:
                     self.drive.control_period,
                     f"a whole multiple of time_step/drive.substeps = {flow_step:g} s",
                 )
+
+    @property
+    def time_step(self) -> float:
+        """The plant's discrete step [s] (`plant.time_step`)."""
+        return self.plant.time_step
 
     @property
     def move_end(self) -> float:

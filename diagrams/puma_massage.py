@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.geometry import Meshcat, Rgba
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     ConstantVectorSource,
@@ -114,14 +114,7 @@ def AddPumaStation(builder: DiagramBuilder, scenario: PumaScenario) -> PumaStati
     """
     surface, X_WB, plan = _Plan(scenario)
 
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(
-            time_step=scenario.time_step,
-            discrete_contact_approximation="sap",
-            contact_model="hydroelastic_with_fallback",
-        ),
-        builder,
-    )
+    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -scenario.gravity])
     puma = AddPuma(plant, X_WB=X_WB)
     breathing = (

@@ -4,11 +4,29 @@ import math
 from dataclasses import dataclass, field
 
 from workbench.contact.config import ContactConfig
+from workbench.drake_configs import (
+    MultibodyPlantConfig,
+    SimulatorConfig,
+    check_plant_config,
+    check_simulator_config,
+)
 from workbench.errors import bad_value
 from workbench.planning.surface_paths import SurfacePathConfig
 from workbench.systems.drive import DriveConfig
 
 SWITCH_MODES = ("contact", "schedule")
+
+
+def puma_plant_config() -> MultibodyPlantConfig:
+    """Chapter 1's plant: 1 ms steps of SAP (the drives' implicit PD, (8)), hydroelastic
+    tissue with point-contact fallback, sampled output ports (Drake's default)."""
+    return MultibodyPlantConfig(
+        time_step=0.001,
+        discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback",
+    )
+
+
 VELOCITY_SENSORS = ("tool", "relative")
 
 
@@ -140,8 +158,12 @@ class PumaScenario:
     """One line shown by `workbench list`."""
     duration: float | None = None
     """Simulated time [s]; None = the path's own duration."""
-    time_step: float = 0.001
-    """Discrete step of the plant (SAP solver) [s]."""
+    plant: MultibodyPlantConfig = field(default_factory=puma_plant_config)
+    """Drake's plant settings: a discrete step (`plant.time_step` [s], 1 ms by default) solved
+    by SAP, hydroelastic contact with point-contact fallback."""
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    """Drake's Simulator settings (`simulator.target_realtime_rate=1` runs at wall-clock pace
+    for watching in Meshcat)."""
     gravity: float = 9.81
     """Gravity along −z [m/s²]."""
     log_period: float = 0.01
@@ -165,8 +187,14 @@ class PumaScenario:
             raise bad_value(
                 "duration", self.duration, "a finite time > 0 s (or null for the path's)"
             )
-        if not self.time_step > 0 or self.time_step > 0.01:
-            raise bad_value("time_step", self.time_step, "a step in (0, 0.01] s")
+        check_plant_config(
+            self.plant,
+            max_time_step=0.01,
+            sampled_ports=True,
+            why_ports="the force loop reads the contact force of the step before; unsampled, "
+            "the loop is algebraic",
+        )
+        check_simulator_config(self.simulator)
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
             raise bad_value(
                 "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
@@ -181,6 +209,11 @@ class PumaScenario:
         self.tool.validate()
         self.breathing.validate()
         self.force_control.validate()
+
+    @property
+    def time_step(self) -> float:
+        """The plant's discrete step [s] (`plant.time_step`)."""
+        return self.plant.time_step
 
     @property
     def sim_duration(self) -> float:

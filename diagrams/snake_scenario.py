@@ -5,9 +5,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from workbench.drake_configs import (
+    MultibodyPlantConfig,
+    SimulatorConfig,
+    check_plant_config,
+    check_simulator_config,
+)
 from workbench.errors import bad_value
 
-GRAVITY_SETTINGS = ("in_plane", "normal", "off")
+GRAVITY_DIRECTIONS = ("in_plane", "normal")
+
+
+def snake_plant_config() -> MultibodyPlantConfig:
+    """Chapter 3's plant: 1 ms steps of SAP, hydroelastic contact with point fallback."""
+    return MultibodyPlantConfig(
+        time_step=0.001,
+        discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback",
+    )
+
+
 DRIVE_KINDS = ("computed_torque", "pd")
 
 
@@ -216,17 +233,20 @@ class SnakeScenario:
     """One line shown by `workbench list`."""
     duration: float | None = None
     """Simulated time [s]; None = motion.traverse_time + motion.hold_time."""
-    time_step: float = 0.001
-    """Discrete step of the plant (SAP solver) [s]."""
+    plant: MultibodyPlantConfig = field(default_factory=snake_plant_config)
+    """Drake's plant settings: a discrete step (`plant.time_step` [s], 1 ms by default) solved
+    by SAP, hydroelastic contact with point-contact fallback."""
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    """Drake's Simulator settings."""
     log_period: float = 0.01
     """Sampling period of the logged signals, the clearance query included [s]."""
-    gravity: str = "in_plane"
-    """Where gravity points: "in_plane" (−y, the tunnel's "down": its mouth is at the bottom),
-    "normal" (−z, normal to the arm's plane: the φ joints carry no weight, ψ1 does) or "off".
-    The text does not say (digest, Results); in-plane is the default because it loads the φ
+    gravity: float = 9.81
+    """|g| [m/s²] (0: no gravity), as in every chapter."""
+    gravity_direction: str = "in_plane"
+    """Where gravity points: "in_plane" (−y, the tunnel's "down": its mouth is at the bottom)
+    or "normal" (−z, normal to the arm's plane: the φ joints carry no weight, ψ1 does). The
+    text does not say (digest, Results); in-plane is the default because it loads the φ
     joints, which the torque claims (C9) are about."""
-    gravity_magnitude: float = 9.81
-    """|g| [m/s²]."""
     tunnel: SnakeTunnelConfig = field(default_factory=SnakeTunnelConfig)
     arm: SnakeArmConfig = field(default_factory=SnakeArmConfig)
     path: SnakePathConfig = field(default_factory=SnakePathConfig)
@@ -239,22 +259,31 @@ class SnakeScenario:
             raise bad_value(
                 "duration", self.duration, "a finite time > 0 s (or null for the motion's)"
             )
-        if not (math.isfinite(self.time_step) and 0 < self.time_step <= 0.01):
-            raise bad_value("time_step", self.time_step, "a step in (0, 0.01] s")
+        check_plant_config(self.plant, max_time_step=0.01)
+        check_simulator_config(self.simulator)
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
             raise bad_value(
                 "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
             )
-        if self.gravity not in GRAVITY_SETTINGS:
-            raise bad_value("gravity", self.gravity, f"one of {', '.join(GRAVITY_SETTINGS)}")
-        if not (math.isfinite(self.gravity_magnitude) and self.gravity_magnitude >= 0):
-            raise bad_value("gravity_magnitude", self.gravity_magnitude, "a value ≥ 0 m/s²")
+        if not (math.isfinite(self.gravity) and self.gravity >= 0):
+            raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
+        if self.gravity_direction not in GRAVITY_DIRECTIONS:
+            raise bad_value(
+                "gravity_direction",
+                self.gravity_direction,
+                f"one of {', '.join(GRAVITY_DIRECTIONS)}",
+            )
         self.tunnel.validate()
         self.arm.validate()
         self.path.validate(float(self.arm.lengths().max()))
         self.motion.validate()
         self.drive.validate(self.time_step)
         self.contact.validate()
+
+    @property
+    def time_step(self) -> float:
+        """The plant's discrete step [s] (`plant.time_step`)."""
+        return self.plant.time_step
 
     @property
     def sim_duration(self) -> float:
@@ -265,21 +294,22 @@ class SnakeScenario:
     @property
     def gravity_vector(self) -> np.ndarray:
         """g in the world [m/s²] (the tunnel plane is x–y)."""
-        direction = {
-            "in_plane": [0.0, -1.0, 0.0],
-            "normal": [0.0, 0.0, -1.0],
-            "off": [0.0, 0.0, 0.0],
-        }
-        return self.gravity_magnitude * np.array(direction[self.gravity])
+        direction = {"in_plane": [0.0, -1.0, 0.0], "normal": [0.0, 0.0, -1.0]}
+        return self.gravity * np.array(direction[self.gravity_direction])
+
+    @property
+    def gravity_setting(self) -> str:
+        """ "off" without gravity, else `gravity_direction`."""
+        return "off" if self.gravity == 0 else self.gravity_direction
 
     @property
     def gravity_label(self) -> str:
         """The gravity setting in words, stated with every result."""
-        if self.gravity == "off" or self.gravity_magnitude == 0:
+        if self.gravity == 0:
             return "off"
         where = (
             "in the arm's plane, along −y"
-            if self.gravity == "in_plane"
+            if self.gravity_direction == "in_plane"
             else "normal to the arm's plane, along −z"
         )
-        return f"{self.gravity}: {self.gravity_magnitude:g} m/s² {where}"
+        return f"{self.gravity_direction}: {self.gravity:g} m/s² {where}"

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat, Rgba
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -256,14 +256,7 @@ def AddSnakeStation(builder: DiagramBuilder, scenario: SnakeScenario) -> SnakeSt
     """Plans the scenario and adds the plant (arm, carriage, walls), the reference and the
     drives to `builder`: everything that acts on the plant."""
     plan = PlanSnakePath(scenario)
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(
-            time_step=scenario.time_step,
-            discrete_contact_approximation="sap",
-            contact_model="hydroelastic_with_fallback",
-        ),
-        builder,
-    )
+    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     plant.set_name("plant")
     plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_vector)
     control, _ = _control_plant(scenario)
@@ -427,7 +420,7 @@ def MakeSnakeTunnelDiagram(
         meshcat.SetCameraPose(centre + np.array([0.0, -0.6 * span, 1.4 * span]), centre)
     diagram = builder.Build()
     diagram.set_name(
-        f"snake_tunnel[{scenario.arm.links} links, {scenario.drive.kind}, gravity {scenario.gravity}]"
+        f"snake_tunnel[{scenario.arm.links} links, {scenario.drive.kind}, gravity {scenario.gravity_setting}]"
     )
     return SnakeTunnelDiagram(
         diagram=diagram,

@@ -46,7 +46,7 @@ QUICK_GAIN_SCALES = (1.0, 2.0)
 FIXED = {
     "settle_time": 0.2,
     "drive.kind": "pneumatic",
-    "time_step": 0.002,
+    "plant.time_step": 0.002,
     "drive.substeps": 2,
     "log_period": 0.01,
 }

@@ -66,7 +66,7 @@ def _control_plant(scenario, gravity: str):
         contact=None,
     )
     g = {"in_plane": [0.0, -1.0, 0.0], "normal": [0.0, 0.0, -1.0]}[gravity]
-    plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_magnitude * np.array(g))
+    plant.mutable_gravity_field().set_gravity_vector(scenario.gravity * np.array(g))
     plant.Finalize()
     return plant, snake.joint_names
 
@@ -101,7 +101,7 @@ def case(params: dict) -> CaseResult:
         metrics[f"peak_{gravity}_carriage_N"] = max(peaks[k]["N"] for k in names[:2])
     if params.get("simulate"):
         for gravity in GRAVITIES:
-            run, _ = entry.simulate(entry.load({**overrides, "gravity": gravity}))
+            run, _ = entry.simulate(entry.load({**overrides, "gravity_direction": gravity}))
             stepped = run.t > 0
             revolute = np.abs(run.torque[stepped, 2:]).max()
             metrics[f"sim_peak_{gravity}_N_m"] = float(revolute)
@@ -176,8 +176,8 @@ def run(
             "method": "peak |τ| of the revolute joints by inverse dynamics along the planned FTL "
             "reference (computed-torque drive on an exact model), every reference sample",
             "gravity_settings": {
-                "in_plane": f"{base.gravity_magnitude:g} m/s² in the arm's plane, along −y",
-                "normal": f"{base.gravity_magnitude:g} m/s² normal to the arm's plane, along −z",
+                "in_plane": f"{base.gravity:g} m/s² in the arm's plane, along −y",
+                "normal": f"{base.gravity:g} m/s² normal to the arm's plane, along −z",
             },
             "links": sorted({x["links"] for x in rows.values()}),
             "radii_m": sorted({x["radius"] for x in rows.values()}),

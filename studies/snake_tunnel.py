@@ -78,7 +78,11 @@ def _load(params: dict, overrides: dict):
     from workbench.diagrams import get_scenario
 
     entry = get_scenario(SCENARIOS[params["scale"]])
-    settings = {**overrides, "gravity": params["gravity"], "path.fold": STARTS[params["start"]]}
+    settings = {
+        **overrides,
+        "gravity_direction": params["gravity"],
+        "path.fold": STARTS[params["start"]],
+    }
     return entry, entry.load(settings)
 
 
@@ -123,9 +127,7 @@ def case(params: dict) -> CaseResult:
     peak_id = float(np.abs(tau_id[:, 2:]).max())
     metrics["sim_vs_id_max_over_peak"] = float(np.abs(sim_rev - id_rev).max() / peak_id)
     metrics["sim_vs_id_peak_rel"] = float(abs(np.abs(sim_rev).max() - peak_id) / peak_id)
-    static = horizontal_static_torques(
-        plan.link_lengths, scenario.arm.masses(), scenario.gravity_magnitude
-    )
+    static = horizontal_static_torques(plan.link_lengths, scenario.arm.masses(), scenario.gravity)
     metrics["horizontal_static_base_N_m"] = float(static[0])
     a_sim = np.gradient(run.v, run.t, axis=0)
     for what, x, rate in (("q", run.q, run.v), ("v", run.v, run.a_desired)):

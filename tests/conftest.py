@@ -1,12 +1,23 @@
-"""Shared pytest setup: a headless plotting backend and the Chromium used by browser tests."""
+"""Shared pytest setup: a headless plotting backend, a private mesh cache, and the Chromium
+used by browser tests."""
 
 import os
 import shutil
+import tempfile
 
 import pytest
 
 # Before any test imports matplotlib.pyplot: no display on CI.
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+# Generated tissue meshes go to a folder of this session's (inherited by the sweep workers),
+# never into the user's ~/.cache.
+_MESH_CACHE = tempfile.mkdtemp(prefix="workbench-test-meshes-")
+os.environ["WORKBENCH_CACHE"] = _MESH_CACHE
+
+
+def pytest_sessionfinish(session, exitstatus):
+    shutil.rmtree(_MESH_CACHE, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

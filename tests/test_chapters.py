@@ -12,6 +12,7 @@ import workbench.diagrams
 from workbench.diagrams import CHAPTER_MODULES, SCENARIO_DIR, get_chapter, get_scenario, scenarios
 from workbench.diagrams.chapter import Chapter, Simulate
 from workbench.errors import WorkbenchInputError
+from workbench.scenario_io import scenario_to_dict
 from workbench.studies import studies
 
 
@@ -46,8 +47,8 @@ def test_a_scenario_is_added_by_adding_a_file(tmp_path, monkeypatch):
     assert {"my-snake", "no-chapter"} <= set(registry)
     mine = get_scenario("my-snake")
     assert mine.chapter is get_chapter("snake")
-    lab = get_scenario("snake-tunnel-lab").load()
-    assert mine.load() == type(lab)(**{**vars(lab), "log_period": 0.02})
+    lab = scenario_to_dict(get_scenario("snake-tunnel-lab").load())
+    assert scenario_to_dict(mine.load()) == {**lab, "log_period": 0.02}
     with pytest.raises(WorkbenchInputError, match="chapter = '': one of puma, mango, snake"):
         get_scenario("no-chapter").load()
 

@@ -67,7 +67,7 @@ def test_moving_in_the_air_the_grasp_forces_obey_newton():
             "path.lift": 0.02,
             "duration": 1.0,
             "log_period": h,
-            "time_step": h,
+            "plant.time_step": h,
         }
     )
     a = np.diff(run.box_velocity[:, 3:], axis=0) / h  # the plant's own discrete step

@@ -37,7 +37,7 @@ def _run(composed: bool, duration: float = 0.8):
     scenario = scenarios()["mango-carry"].load(
         {  # the composed systems' timing: T_c = h
             "log_period": 0.005,
-            "time_step": 0.001,
+            "plant.time_step": 0.001,
             "drive.substeps": 1,
             "drive.control_period": 0.001,
         }
@@ -163,7 +163,7 @@ def _carry_forces(time_step: float, substeps: int, control_period: float = 0.001
     """Grasp forces in {S} (N, T, 3) of a 2.5 s carry on the table, logged every 10 ms."""
     scenario = scenarios()["mango-carry"].load(
         {
-            "time_step": time_step,
+            "plant.time_step": time_step,
             "drive.substeps": substeps,
             "log_period": 0.01,
             "drive.control_period": control_period,
@@ -196,7 +196,7 @@ def test_the_scenarios_own_step_keeps_the_studys_measures():
     and at the start (C5), and the box's tracking errors. The forces' rise in the move's first
     0.1 s lags by about half a step and is left out of the pointwise comparison."""
     own = scenarios()["mango-carry"].load({})
-    fine = scenarios()["mango-carry"].load({"time_step": 0.0005, "drive.substeps": 1})
+    fine = scenarios()["mango-carry"].load({"plant.time_step": 0.0005, "drive.substeps": 1})
     assert own.time_step / own.drive.substeps == pytest.approx(0.001)
     runs = {
         s.time_step: (get_scenario("mango-carry").simulate(s, progress=False)[0], s)
@@ -230,7 +230,7 @@ def test_control_period_is_the_controllers_own():
     def commands(control_period):
         scenario = scenarios()["mango-carry"].load(
             {
-                "time_step": 0.001,
+                "plant.time_step": 0.001,
                 "drive.control_period": control_period,
                 "duration": 0.6,
                 "log_period": 0.001,
@@ -252,7 +252,7 @@ def test_control_period_is_the_controllers_own():
     "overrides, match",
     [
         (
-            {"time_step": 0.002, "drive.substeps": 1, "drive.control_period": 0.001},
+            {"plant.time_step": 0.002, "drive.substeps": 1, "drive.control_period": 0.001},
             "drive.control_period = 0.001: a whole multiple of time_step/drive.substeps = 0.002",
         ),
         ({"drive.control_period": 0.0}, "drive.control_period"),

@@ -134,7 +134,7 @@ def test_pd_drive_balances_gravity_by_its_error_and_clamps_at_the_limit():
 
 
 def test_normal_gravity_loads_psi1_not_phi(lab_run):
-    scenario = _scenario(duration=0.2, gravity="normal")
+    scenario = _scenario(duration=0.2, gravity_direction="normal")
     run, _ = SimulateSnakeTunnel(scenario)
     lab, _ = lab_run
     assert "normal" in run.gravity

@@ -101,12 +101,12 @@ def _lever_arms(q, lengths):
 def test_holding_torque_is_sum_of_weights_times_lever_arms(gravity):
     # The arm held still in a known pose: the computed-torque drive's output (reference = the
     # pose, zero velocity and acceleration) must equal the statics of the weights alone.
-    scenario = _scenario(duration=0.1, gravity=gravity)
+    scenario = _scenario(duration=0.1, gravity_direction=gravity)
     built = MakeSnakeTunnelDiagram(scenario)
     controller = built.station.controller
     context = controller.CreateDefaultContext()
     lengths, masses = scenario.arm.lengths(), scenario.arm.masses()
-    g = scenario.gravity_magnitude
+    g = scenario.gravity
     rng = np.random.default_rng(11)
     for _ in range(3):
         q = np.concatenate([[0.03, -0.02, 0.0], rng.uniform(-1.2, 1.2, 7)])
@@ -199,11 +199,14 @@ def test_clearance_monitor_sees_penetration(lab):
         ({"arm.link_radius": 0.05}, r"arm\.link_radius = 0\.05"),
         ({"arm.links": 0}, r"arm\.links = 0"),
         ({"path.radius": 0.05}, r"path\.radius = 0\.05: must exceed half the longest link"),
-        ({"gravity": "sideways"}, r"gravity = 'sideways': one of in_plane, normal, off"),
+        (
+            {"gravity_direction": "sideways"},
+            r"gravity_direction = 'sideways': one of in_plane, normal",
+        ),
         ({"drive.kind": "magic"}, r"drive\.kind = 'magic'"),
         ({"drive.natural_frequency": 1000.0}, r"drive\.natural_frequency = 1000\.0"),
         ({"drive.torque_limit": -1.0}, r"drive\.torque_limit = -1\.0"),
-        ({"time_step": 0.0}, r"time_step = 0\.0"),
+        ({"plant.time_step": 0.0}, r"time_step = 0\.0"),
         ({"motion.traverse_time": 0.0}, r"motion\.traverse_time = 0\.0"),
         ({"tunnel.wall_thickness": 0.0}, r"tunnel\.wall_thickness = 0\.0"),
     ],

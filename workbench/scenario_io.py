@@ -90,8 +90,24 @@ def load_scenario(schema: type, filename: Path | str, overrides: dict[str, objec
 
 
 def scenario_to_dict(scenario) -> dict:
-    """The plain-data form of a scenario (for summary.json)."""
-    return dataclasses.asdict(scenario)
+    """The plain-data form of a scenario (for summary.json): dataclasses and Drake's config
+    structs (`plant`, `simulator`) as mappings of their fields."""
+    return _plain_data(scenario)
+
+
+def _plain_data(value):
+    if _is_struct(type(value)):
+        return {name: _plain_data(getattr(value, name)) for name in _fields(type(value))}
+    if isinstance(value, (list, tuple)):
+        return [_plain_data(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain_data(v) for k, v in value.items()}
+    return value
+
+
+def _is_struct(t) -> bool:
+    """A schema with named fields: a dataclass, or a Drake config struct (`__fields__`)."""
+    return dataclasses.is_dataclass(t) or (isinstance(t, type) and hasattr(t, "__fields__"))
 
 
 def _load_typed(schema: type, data: dict):
@@ -102,16 +118,18 @@ def _load_typed(schema: type, data: dict):
 
 
 def _fields(schema: type) -> dict[str, type]:
+    if not dataclasses.is_dataclass(schema):  # a Drake config struct
+        return {f.name: f.type for f in schema.__fields__}
     hints = typing.get_type_hints(schema)
     return {f.name: hints[f.name] for f in dataclasses.fields(schema)}
 
 
 def _nested_schema(field_type) -> type | None:
     """The dataclass type of a field, if it is one (also through Optional)."""
-    if dataclasses.is_dataclass(field_type):
+    if _is_struct(field_type):
         return field_type
     args = [a for a in typing.get_args(field_type) if a is not type(None)]
-    if len(args) == 1 and dataclasses.is_dataclass(args[0]):
+    if len(args) == 1 and _is_struct(args[0]):
         return args[0]
     return None
 
@@ -141,7 +159,7 @@ def _value_fits(field_type, value) -> bool:
     if origin is list:
         (item,) = typing.get_args(field_type) or (object,)
         return isinstance(value, list) and all(_value_fits(item, v) for v in value)
-    if dataclasses.is_dataclass(field_type):
+    if _is_struct(field_type):
         return isinstance(value, dict)
     if field_type is float:
         return isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -161,7 +179,7 @@ def _describe(field_type) -> str:
     if origin is list:
         (item,) = typing.get_args(field_type) or (object,)
         return f"a list of {_describe(item).removeprefix('a ').removeprefix('an ')}s"
-    if dataclasses.is_dataclass(field_type):
+    if _is_struct(field_type):
         return "a mapping of fields"
     return _TYPE_WORDS.get(field_type, getattr(field_type, "__name__", str(field_type)))
 

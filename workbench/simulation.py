@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import Diagram
 
 from workbench.progress import Progress
@@ -22,14 +22,20 @@ def RunDiagram(
     progress: bool | None = None,
     chunks: int = 50,
     recording=None,
+    config: SimulatorConfig | None = None,
 ) -> Simulator:
     """Simulates `diagram` from `context` (default: its default context) for `duration` s.
+
+    `config` (Drake's SimulatorConfig, the scenario's `simulator:` field): the integrator and
+    the real-time pacing; None leaves the Simulator's defaults.
 
     `recording` (workbench.viz.meshcat_tools.MeshcatHandles or None): Meshcat handles whose
     recording starts after Initialize, so a replay holds exactly the simulated run.
     Progress goes to stderr when it is a terminal (or when `progress` is True).
     """
     simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
+    if config is not None:
+        ApplySimulatorConfig(config, simulator)
     simulator.Initialize()
     if recording is not None:
         from workbench.viz.meshcat_tools import start_recording

@@ -2,7 +2,8 @@
 # the box along Appendix 1's path; the third grips its front face (+y_G, along the path).
 chapter: mango
 description: "2.2.2: three ManGo robots carry the box along Appendix 1's path, pneumatic drive"
-time_step: 0.004          # [s] plant step: peak grasp forces within 0.021 N (start peaks 0.010 N), the box's
+plant:
+  time_step: 0.004        # [s] plant step: peak grasp forces within 0.021 N (start peaks 0.010 N), the box's
                           # error within 0.02 mm of a 0.25 ms step's (benchmarks/bench_mango_time_step.py)
 log_period: 0.008         # [s] every other step (a whole multiple of time_step)
 settle_time: 0.5

@@ -2,7 +2,8 @@
 # of the 0.5 x 0.5 m square in 5 s with a set orientation, the box lying on the table.
 chapter: mango
 description: "2.3: two ManGo robots carry the 0.6 kg box corner to corner (Appendix 1), pneumatic drive"
-time_step: 0.004          # [s] plant step: peak grasp forces within 0.016 N (start peaks 0.002 N), the box's
+plant:
+  time_step: 0.004        # [s] plant step: peak grasp forces within 0.016 N (start peaks 0.002 N), the box's
                           # error within 0.02 mm of a 0.25 ms step's; the seal friction, explicit in the step,
                           # damps at h·c/m = 0.70 on the closed chain (1.17 for a free arm); a 2 s move wants
                           # 0.002 (benchmarks/bench_mango_time_step.py)

@@ -3,7 +3,8 @@
 # puma-breathing compares it with position control over amplitude × frequency.
 chapter: puma
 description: "Breathing tissue (3 mm, 0.25 Hz) under the arc of 1.2.5, position-force control"
-time_step: 0.001
+plant:
+  time_step: 0.001
 path:
   surface: sphere
   knots: 9

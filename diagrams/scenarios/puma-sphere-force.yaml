@@ -6,7 +6,8 @@
 # the same tip path under position control alone (tool on its retracted stop).
 chapter: puma
 description: "1.2.9: 7 knots over a π arc, h = 5 mm, position-force control with f_d = 20 N"
-time_step: 0.001
+plant:
+  time_step: 0.001
 path:
   surface: sphere
   knots: 7

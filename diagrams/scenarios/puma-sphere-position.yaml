@@ -3,7 +3,8 @@
 # (b1 = 4000, b2 = 1000, k1/k2 per joint) are DriveConfig's defaults.
 chapter: puma
 description: "1.2.5: PUMA tool along an arc over the sphere, h = 2 mm, position control"
-time_step: 0.001
+plant:
+  time_step: 0.001
 path:
   surface: sphere
   knots: 9

@@ -3,7 +3,8 @@
 # the local normal), the tool joint holds f_d = 20 N under law (14) through the relief.
 chapter: puma
 description: "PUMA tool along the zSurface section under position-force control, f_d = 20 N"
-time_step: 0.001
+plant:
+  time_step: 0.001
 path:
   surface: zsurface
   knots: 13

@@ -3,7 +3,8 @@
 # relief (33 mm peak to trough).
 chapter: puma
 description: "PUMA tool along a section of the sinusoidal zSurface, h = 2 mm, position control"
-time_step: 0.001
+plant:
+  time_step: 0.001
 path:
   surface: zsurface
   knots: 13

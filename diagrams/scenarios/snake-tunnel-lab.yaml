@@ -4,9 +4,10 @@
 # 1.44 m of travel in 10 s, peak 0.27 m/s.
 chapter: snake
 description: "3.3: 7 × 0.1 m × 0.15 kg SnakeMan through the Appendix 2 tunnel (computed torque)"
-time_step: 0.001
+plant:
+  time_step: 0.001
 log_period: 0.01
-gravity: in_plane
+gravity_direction: in_plane
 tunnel:
   name: appendix2
   wall_thickness: 0.002

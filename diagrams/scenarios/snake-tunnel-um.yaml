@@ -3,9 +3,10 @@
 # The tip speed is ours (the text gives none): 14.4 m of travel in 30 s, peak 0.9 m/s.
 chapter: snake
 description: "3.3: 17 × 1 m × 1.5 kg arm through the Appendix 2 tunnel ×10 (the UM run)"
-time_step: 0.001
+plant:
+  time_step: 0.001
 log_period: 0.02
-gravity: in_plane
+gravity_direction: in_plane
 tunnel:
   name: appendix2_x10
   wall_thickness: 0.02

@@ -1,0 +1,111 @@
+"""Drake's MultibodyPlantConfig and SimulatorConfig as the scenarios' `plant:` and
+`simulator:` fields: reachable from `--set`, used by the builders and the Simulator, and
+checked before any work with one line naming the key."""
+
+import json
+
+import pytest
+
+from workbench.diagrams import get_scenario, scenarios
+from workbench.errors import WorkbenchInputError
+from workbench.scenario_io import parse_overrides, scenario_to_dict
+from workbench.simulation import RunDiagram
+
+ONE_PER_CHAPTER = ["puma-sphere-position", "mango-carry", "snake-tunnel-lab"]
+
+
+@pytest.mark.parametrize("name", sorted(scenarios()))
+def test_every_scenario_has_a_discrete_sap_plant_and_plain_data_settings(name):
+    scenario = get_scenario(name).load()
+    assert scenario.plant.time_step == scenario.time_step > 0
+    assert scenario.plant.discrete_contact_approximation in ("sap", "lagged", "similar")
+    data = scenario_to_dict(scenario)
+    assert data["plant"]["time_step"] == scenario.time_step
+    assert data["simulator"]["target_realtime_rate"] == 0.0
+    json.dumps(data)
+
+
+@pytest.mark.parametrize("name", ONE_PER_CHAPTER)
+def test_set_reaches_the_built_plant(name):
+    entry = get_scenario(name)
+    overrides = parse_overrides(
+        ["plant.time_step=0.002", "plant.penetration_allowance=0.002", "log_period=0.01"]
+    )
+    built = entry.build(entry.load(overrides))
+    plant = built.diagram.GetSubsystemByName("plant")
+    assert plant.time_step() == 0.002
+    assert plant.get_contact_model().name == "kHydroelasticWithFallback"
+
+
+def test_set_reaches_the_simulator():
+    entry = get_scenario("snake-tunnel-lab")
+    scenario = entry.load({"simulator.target_realtime_rate": 2.5, "duration": 0.02})
+    built = entry.build(scenario)
+    simulator = RunDiagram(built.diagram, 0.02, progress=False, config=scenario.simulator)
+    assert simulator.get_target_realtime_rate() == 2.5
+    assert simulator.get_context().get_time() == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize(
+    "name, overrides, message",
+    [
+        (
+            "puma-sphere-position",
+            {"plant.time_step": 0.05},
+            r"plant\.time_step = 0\.05: a value in \(0, 0\.01\] s",
+        ),
+        ("puma-sphere-position", {"plant.time_step": 0.0}, r"plant\.time_step = 0\.0"),
+        (
+            "snake-tunnel-lab",
+            {"plant.discrete_contact_approximation": "tamsi"},
+            r"plant\.discrete_contact_approximation = 'tamsi': one of sap, similar, lagged",
+        ),
+        ("mango-carry", {"plant.contact_model": "soft"}, r"plant\.contact_model = 'soft': one of"),
+        (
+            "mango-carry",
+            {"plant.use_sampled_output_ports": True},
+            r"plant\.use_sampled_output_ports = True: false for this chapter",
+        ),
+        (
+            "puma-sphere-force",
+            {"plant.use_sampled_output_ports": False},
+            r"plant\.use_sampled_output_ports = False: true for this chapter",
+        ),
+        (
+            "puma-sphere-position",
+            {"plant.contact_surface_representation": "quad"},
+            r"one of polygon, triangle",
+        ),
+        (
+            "snake-tunnel-lab",
+            {"simulator.integration_scheme": "rk9"},
+            r"simulator\.integration_scheme = 'rk9': one of .*runge_kutta3",
+        ),
+        (
+            "snake-tunnel-lab",
+            {"simulator.target_realtime_rate": -1.0},
+            r"simulator\.target_realtime_rate = -1\.0",
+        ),
+        ("snake-tunnel-lab", {"simulator.start_time": 1.0}, r"simulator\.start_time = 1\.0: 0 s"),
+        (
+            "mango-carry",
+            {"plant.bogus": 1},
+            r"'bogus' is not a field of plant; allowed: time_step, use_sampled_output_ports",
+        ),
+        ("mango-carry", {"plant": 3}, r"plant = 3: expected a mapping of fields"),
+        (
+            "mango-carry",
+            {"plant.time_step": "fast"},
+            r"plant\.time_step = 'fast': expected a number",
+        ),
+        (
+            "puma-sphere-position",
+            {"time_step": 0.002},
+            r"'time_step' is not a field of the scenario",
+        ),
+    ],
+)
+def test_bad_settings_are_one_line_naming_the_key(name, overrides, message):
+    with pytest.raises(WorkbenchInputError, match=message) as error:
+        get_scenario(name).load(overrides)
+    assert "\n" not in str(error.value)
