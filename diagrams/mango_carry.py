@@ -479,7 +479,12 @@ def MakeMangoCarryDiagram(
 
     handles = None
     if meshcat is not None:
-        handles = AddMeshcatVisualization(builder, plant, station.scene_graph, meshcat)
+        handles = AddMeshcatVisualization(
+            builder,
+            station.scene_graph.get_query_output_port(),
+            meshcat,
+            contact_results=plant.get_contact_results_output_port(),
+        )
         p = np.array([X.translation() for X in station.carry.plan.X_SG])
         meshcat.SetLine("/plan/box_path", np.asfortranarray(p.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0))
         target = p.mean(axis=0)

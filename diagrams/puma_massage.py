@@ -1,69 +1,45 @@
 """Chapter 1's Diagram: the PUMA 560 massage arm on compliant tissue.
 
-    programme ──► command (one step ahead) ──[φ*, φ̇*]──► plant: joints 1–6 under the implicit
-        │                                                 PD + back-EMF damping = drive law (8)
-        └──► PdRegulator ──u──► DcMotor ──M  (monitor: the torque of Fig. 1.10's blocks)
+    ┌ controllers ──────────────┐      ┌ puma_station ─────────────────┐
+    │ programme, command lead,  │ ───► │ plant + scene graph, tissue,  │
+    │ tool preload or law (14)  │ ◄─── │ drives (implicit PD, (8))     │
+    │ behind S, S′              │      └───────────────┬───────────────┘
+    └────────────┬──────────────┘                      │
+                 └──────────► ┌ monitors ──────────────▼───────────────┐
+                              │ PdRegulator → DcMotor (M of (8)),      │
+                              │ ToolContactForce, the run's loggers    │
+                              └────────────────────────────────────────┘
 
-    plant ──contact results──► ToolContactForce ──[F, |F|, F_n, |F_t|]
-    tool joint (7th, prismatic):
-      position control:        preload ──► tool on its retracted stop (rigid)
-      position–force control:  F_n, ẋ (ToolNormalVelocity), f_d ──► ForceControlLaw (14)
-                               + weight along the tool axis ──► ToolModeSwitch (S, S′) ──► joint
-    breathing (optional): Sine ──► PD on the tissue body's prismatic joint
-
-The plant realises the drive + PD law implicitly (SAP), because the text's gains make the
-wrist loops far too stiff for an explicit controller at a 1 ms step (digest, numerical note to
-(8)); the PdRegulator → DcMotor chain mirrors the Simulink blocks of Fig. 1.10 and reports the
-torque M they would command, which equals what the plant applies (tests/test_drive_systems.py).
-The tool joint is not locked in position mode: Drake 1.51's SAP crashes (segfault) once a body
-on a locked joint touches anything, so the tool rests on its joint limit instead.
+Each block is a Diagram of its own (`puma_station`, `puma_controllers`, `puma_monitors`);
+`workbench diagram` draws the three. Swapping the force law or the monitors is passing a
+different builder, with no edit here.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat, Rgba
-from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (
-    ConstantVectorSource,
-    LogVectorOutput,
-    MatrixGain,
-    Multiplexer,
-    TrajectorySource,
-    VectorLogSink,
-)
+from pydrake.systems.primitives import VectorLogSink
 
-from workbench.contact.tissue import AddTissue, AddToolSphereContact
 from workbench.diagrams.chapter import Chapter
-from workbench.diagrams.puma_scenario import PumaScenario
-from workbench.diagrams.puma_tool import (
-    AddBreathingBody,
-    AddContactSensor,
-    AddForceLoop,
-    ConnectBreathing,
+from workbench.diagrams.puma_controllers import (
+    ForceLawFactory,
+    MakePumaControllers,
+    PumaControllers,
 )
+from workbench.diagrams.puma_monitors import MakePumaMonitors, PumaMonitors
+from workbench.diagrams.puma_scenario import PumaScenario
+from workbench.diagrams.puma_station import MakePumaStation, PlanPumaPath, PumaStation
 from workbench.force_metrics import relative_force_error
 from workbench.metrics import max_tracking_error, peak_abs, signal_stats
-from workbench.planning.surface_paths import (
-    PlanSurfacePath,
-    SurfacePathPlan,
-    ToolGeometry,
-    make_surface,
-)
-from workbench.puma_model import (
-    TOOL_CYLINDER_LENGTH,
-    TOOL_SPHERE_RADIUS,
-    AddPuma,
-    PumaModel,
-)
-from workbench.systems.drive import AddDriveMonitor, ApplyDrivePdGains
-from workbench.systems.tool_contact_force import ToolContactForce
-from workbench.systems.tool_mode_switch import ToolModeSwitch
+from workbench.planning.surface_paths import SurfacePathPlan
+from workbench.puma_model import PumaModel
 from workbench.viz.meshcat_tools import AddMeshcatVisualization, MeshcatHandles
 
-TOOL = ToolGeometry(sphere_center_offset=TOOL_CYLINDER_LENGTH, sphere_radius=TOOL_SPHERE_RADIUS)
+CONTROLLER_PORTS = ("puma.desired_state", "puma.feedforward_torque", "tool.force")
+"""The controllers' outputs that act on the station, by the same name on both sides."""
 
 
 @dataclass
@@ -71,185 +47,101 @@ class PumaMassageDiagram:
     """What `MakePumaMassageDiagram` built, with handles to read a run."""
 
     diagram: Diagram
-    plant: MultibodyPlant
-    puma: PumaModel
-    plan: SurfacePathPlan
-    loggers: dict[str, VectorLogSink]
+    station: PumaStation
+    controllers: PumaControllers
+    monitors: PumaMonitors | None
     meshcat: MeshcatHandles | None
-    station: "PumaStation" = None
-    scenario: PumaScenario = None
+    scenario: PumaScenario
+
+    @property
+    def plant(self) -> MultibodyPlant:
+        return self.station.plant
+
+    @property
+    def puma(self) -> PumaModel:
+        return self.station.puma
+
+    @property
+    def plan(self) -> SurfacePathPlan:
+        return self.station.plan
+
+    @property
+    def loggers(self) -> dict[str, VectorLogSink]:
+        return self.monitors.loggers
 
     def CreateInitialContext(self):
         """The Diagram's default context: the arm at rest on the path's first sample."""
         return self.diagram.CreateDefaultContext()
 
 
-@dataclass
-class PumaStation:
-    """The plant, its contact and the commanded programme, as added to a builder."""
-
-    plant: MultibodyPlant
-    scene_graph: object
-    puma: PumaModel
-    arm_actuators: list
-    surface: object
-    plan: SurfacePathPlan
-    programme: TrajectorySource
-    """[φ*, φ̇*] of the plan (for logging and tracking errors)."""
-    command: TrajectorySource
-    """[φ*, φ̇*] one step ahead: what the plant's implicit PD is fed."""
-    sensor: ToolContactForce | None = None
-    """The contact-force sensor, when the force loop uses it."""
-    switch: ToolModeSwitch | None = None
-    """The switches S, S′, with position–force control."""
-    tissue_body: object = None
-    """The body carrying the tissue when it breathes, else None (the world)."""
+def _AddStationAndControllers(
+    builder: DiagramBuilder, scenario: PumaScenario, force_law: ForceLawFactory | None
+) -> tuple[PumaStation, PumaControllers]:
+    station = MakePumaStation(scenario)
+    controllers = MakePumaControllers(scenario, station, force_law=force_law)
+    builder.AddSystem(station.diagram)
+    builder.AddSystem(controllers.diagram)
+    for name in CONTROLLER_PORTS:
+        builder.Connect(controllers.diagram.GetOutputPort(name), station.diagram.GetInputPort(name))
+    for i in range(controllers.diagram.num_input_ports()):
+        name = controllers.diagram.get_input_port(i).get_name()
+        builder.Connect(station.diagram.GetOutputPort(name), controllers.diagram.get_input_port(i))
+    return station, controllers
 
 
-def AddPumaStation(builder: DiagramBuilder, scenario: PumaScenario) -> PumaStation:
-    """Plans the scenario's path and adds the PUMA, tissue, drives and programme to `builder`.
-
-    This is everything that acts on the plant; `MakePumaMassageDiagram` adds the monitors,
-    sensors and loggers that only read it (and `MakeBarePumaDiagram` nothing more).
-    """
-    surface, X_WB, plan = _Plan(scenario)
-
-    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -scenario.gravity])
-    puma = AddPuma(plant, X_WB=X_WB)
-    breathing = (
-        AddBreathingBody(plant, scenario, plan, surface)
-        if scenario.breathing.amplitude > 0
-        else None
-    )
-    AddTissue(plant, surface, scenario.contact, body=breathing.child_body() if breathing else None)
-    AddToolSphereContact(
-        plant,
-        puma.tool_body,
-        puma.tool_sphere_center_frame.GetFixedPoseInBodyFrame(),
-        TOOL_SPHERE_RADIUS,
-        scenario.contact,
-    )
-    arm_actuators = list(puma.arm_actuators)
-    ApplyDrivePdGains(plant, arm_actuators, scenario.drive)
-    # The tool travels from its retracted stop d = 0 (position mode rests there).
-    puma.tool_joint.set_position_limits([0.0], [scenario.tool.stroke])
-    plant.Finalize()
-    plant.SetDefaultPositions(puma.model_instance, np.append(plan.q[0], 0.0))
-
-    programme = builder.AddNamedSystem(
-        "joint_trajectory", TrajectorySource(plan.trajectory, output_derivative_order=1)
-    )
-    # The discrete plant's implicit PD aims at the desired state it reads at the start of a
-    # step, so the arm would trail the programme by one step (h·φ̇*). The command leads the
-    # programme by h to cancel that; the logged tracking error is against the programme.
-    lead = plan.trajectory.Clone()
-    lead.shiftRight(-scenario.time_step)
-    command = builder.AddNamedSystem(
-        "joint_command", TrajectorySource(lead, output_derivative_order=1)
-    )
-    # The plant's desired state is ordered by actuator: [φ1..φ6, d7, φ̇1..φ̇6, ḋ7]; the tool
-    # actuator has no PD (its entries are ignored).
-    S = np.zeros((14, 12))
-    S[0:6, 0:6] = np.eye(6)
-    S[7:13, 6:12] = np.eye(6)
-    desired = builder.AddNamedSystem("desired_state", MatrixGain(S))
-    builder.Connect(command.get_output_port(), desired.get_input_port())
-    builder.Connect(
-        desired.get_output_port(), plant.get_desired_state_input_port(puma.model_instance)
-    )
-    actuation = builder.AddNamedSystem("actuation", Multiplexer([6, 1]))
-    arm_feedforward = builder.AddNamedSystem("arm_feedforward", ConstantVectorSource(np.zeros(6)))
-    builder.Connect(arm_feedforward.get_output_port(), actuation.get_input_port(0))
-    builder.Connect(
-        actuation.get_output_port(), plant.get_actuation_input_port(puma.model_instance)
-    )
-    station = PumaStation(
-        plant, scene_graph, puma, arm_actuators, surface, plan, programme, command
-    )
-    if breathing is not None:
-        station.tissue_body = breathing.child_body()
-        ConnectBreathing(builder, scenario, plant, breathing)
-    if scenario.force_control.enabled:
-        AddForceLoop(builder, scenario, station, actuation.get_input_port(1))
-    else:
-        hold = builder.AddNamedSystem(
-            "tool_preload", ConstantVectorSource(np.array([-scenario.tool.preload]))
-        )
-        builder.Connect(hold.get_output_port(), actuation.get_input_port(1))
-    return station
-
-
-def _Plan(scenario: PumaScenario):
-    scenario.validate()
-    surface = make_surface(scenario.path.surface)
-    X_WB = RigidTransform(np.asarray(scenario.robot_base, dtype=float))
-    # Under force control the programme leaves the tool `standoff` of travel to retract.
-    standoff = scenario.tool.standoff if scenario.force_control.enabled else 0.0
-    tool = ToolGeometry(TOOL.sphere_center_offset + standoff, TOOL.sphere_radius)
-    return surface, X_WB, PlanSurfacePath(surface, scenario.path, tool, X_WB.GetAsMatrix4())
-
-
-def PlanPumaPath(scenario: PumaScenario) -> SurfacePathPlan:
-    """The scenario's planned path alone (validates; raises naming an unreachable knot)."""
-    return _Plan(scenario)[2]
-
-
-def MakeBarePumaDiagram(scenario: PumaScenario) -> tuple[Diagram, PumaStation]:
-    """Only what acts on the plant (no monitors, sensors, loggers): the benchmarks' baseline."""
+def MakeBarePumaDiagram(
+    scenario: PumaScenario, *, force_law: ForceLawFactory | None = None
+) -> tuple[Diagram, PumaStation]:
+    """The station and its controllers, no monitors or loggers: the benchmarks' baseline."""
     builder = DiagramBuilder()
-    station = AddPumaStation(builder, scenario)
+    station, _ = _AddStationAndControllers(builder, scenario, force_law)
     diagram = builder.Build()
     diagram.set_name("puma_bare")
     return diagram, station
 
 
 def MakePumaMassageDiagram(
-    scenario: PumaScenario, *, meshcat: Meshcat | None = None
+    scenario: PumaScenario,
+    *,
+    meshcat: Meshcat | None = None,
+    force_law: ForceLawFactory | None = None,
 ) -> PumaMassageDiagram:
     """Builds the named Diagram of one chapter-1 scenario (plans its path first).
 
-    Its default context starts the arm at rest on the path's first sample, so a Simulator on
-    the Diagram alone reproduces the run.
+    `force_law`: (scenario, tool mass) → a system with ForceControlLaw's ports, in place of
+    law (14) (`puma_controllers.DefaultForceLaw`). Its default context starts the arm at rest
+    on the path's first sample, so a Simulator on the Diagram alone reproduces the run.
+    Exported: puma.state, puma.drive_torque, tool.contact_force.
     """
     builder = DiagramBuilder()
-    station = AddPumaStation(builder, scenario)
-    plant, puma, plan = station.plant, station.puma, station.plan
-    arm_actuators = station.arm_actuators
-    trajectory, command = station.programme, station.command
-    scene_graph = station.scene_graph
-
-    monitor = AddDriveMonitor(
-        builder, plant, arm_actuators, command.get_output_port(), scenario.drive
-    )
-    sensor = station.sensor or AddContactSensor(builder, station)
-
-    period = scenario.log_period
-    loggers = {
-        "state": LogVectorOutput(plant.get_state_output_port(puma.model_instance), builder, period),
-        "desired": LogVectorOutput(trajectory.get_output_port(), builder, period),
-        "torque": LogVectorOutput(monitor.torque, builder, period),
-        "contact": LogVectorOutput(sensor.get_output_port(), builder, period),
+    station, controllers = _AddStationAndControllers(builder, scenario, force_law)
+    monitors = MakePumaMonitors(scenario, station)
+    builder.AddSystem(monitors.diagram)
+    sources = {
+        "plant.state": station.diagram.GetOutputPort("plant.state"),
+        "puma.state": station.diagram.GetOutputPort("puma.state"),
+        "plant.contact_results": station.diagram.GetOutputPort("plant.contact_results"),
+        "puma.desired_state": controllers.diagram.GetOutputPort("puma.desired_state"),
+        "programme": controllers.diagram.GetOutputPort("programme"),
+        "tool.force": controllers.diagram.GetOutputPort("tool.force"),
+        "tool.mode": controllers.diagram.GetOutputPort("tool.mode"),
     }
-    if station.switch is not None:
-        loggers["tool_force"] = LogVectorOutput(
-            station.switch.GetOutputPort("tool_actuation"), builder, period
-        )
-        loggers["mode"] = LogVectorOutput(station.switch.GetOutputPort("mode"), builder, period)
-    for name, logger in loggers.items():
-        logger.set_name(f"log.{name}")
-
-    for port, name in [
-        (plant.get_state_output_port(puma.model_instance), "puma.state"),
-        (monitor.torque, "puma.drive_torque"),
-        (sensor.get_output_port(), "tool.contact_force"),
-    ]:
-        builder.ExportOutput(port, name)
+    for name, port in sources.items():
+        builder.Connect(port, monitors.diagram.GetInputPort(name))
+    builder.ExportOutput(station.diagram.GetOutputPort("puma.state"), "puma.state")
+    builder.ExportOutput(monitors.diagram.GetOutputPort("drive_torque"), "puma.drive_torque")
+    builder.ExportOutput(monitors.diagram.GetOutputPort("tool.contact_force"), "tool.contact_force")
 
     handles = None
     if meshcat is not None:
-        handles = AddMeshcatVisualization(builder, plant, scene_graph, meshcat)
+        handles = AddMeshcatVisualization(
+            builder,
+            station.diagram.GetOutputPort("scene_graph.query"),
+            meshcat,
+            contact_results=station.diagram.GetOutputPort("plant.contact_results"),
+        )
         # The programmed tip path and a view of the arm over the work surface.
+        plan = station.plan
         meshcat.SetLine(
             "/plan/tip_path", np.asfortranarray(plan.p_WTip.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0)
         )
@@ -259,14 +151,12 @@ def MakePumaMassageDiagram(
     mode = "position-force" if scenario.force_control.enabled else "position"
     diagram.set_name(f"puma_massage[{scenario.path.surface}, {scenario.contact.model}, {mode}]")
     return PumaMassageDiagram(
-        scenario=scenario,
         diagram=diagram,
-        plant=plant,
-        puma=puma,
-        plan=plan,
-        loggers=loggers,
-        meshcat=handles,
         station=station,
+        controllers=controllers,
+        monitors=monitors,
+        meshcat=handles,
+        scenario=scenario,
     )
 
 
@@ -324,11 +214,10 @@ def ReadPumaRun(built: PumaMassageDiagram, context, wall_time: float = 0.0) -> P
     _, desired = log("desired")
     _, torque = log("torque")
     _, contact = log("contact")
-    n = min(len(t), len(desired), len(torque), len(contact))
-    if built.station.switch is not None:
-        tool_force, mode_log = log("tool_force")[1][:n, 0], log("mode")[1][:n, 0]
-    else:
-        tool_force, mode_log = np.full(n, -built.scenario.tool.preload), np.zeros(n)
+    _, tool_force = log("tool_force")
+    _, mode = log("mode")
+    n = min(len(t), len(desired), len(torque), len(contact), len(tool_force), len(mode))
+    tool_force, mode_log = tool_force[:n, 0], mode[:n, 0]
     # Model-instance state is [q1..q6, d7, v1..v6, ḋ7].
     return PumaRun(
         t=t[:n],

@@ -411,7 +411,12 @@ def MakeSnakeTunnelDiagram(
 
     handles = None
     if meshcat is not None:
-        handles = AddMeshcatVisualization(builder, plant, station.scene_graph, meshcat)
+        handles = AddMeshcatVisualization(
+            builder,
+            station.scene_graph.get_query_output_port(),
+            meshcat,
+            contact_results=plant.get_contact_results_output_port(),
+        )
         s = np.linspace(0.0, plan.path.length, 2000)
         points = np.hstack([plan.path.point(s), np.zeros((s.size, 1))])
         meshcat.SetLine("/plan/path", np.asfortranarray(points.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0))

@@ -595,7 +595,7 @@ def _summary_plot(folder: Path, summary: dict) -> None:
                 np.arange(len(joints)) + k * width,
                 values,
                 width,
-                label=f"{r['start']}, gravity {r['parameters']['gravity']}",
+                label=f"{r['start']}, gravity {r['parameters']['gravity_direction']}",
             )
         ax.axhline(
             summary["bounds"][scale]["N_m"] * factor,

@@ -98,7 +98,22 @@ def test_bad_input_leaves_no_report(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_diagram_writes_graphviz(capsys, tmp_path):
+@pytest.mark.parametrize("name", ["puma-sphere-force"])
+def test_diagram_draws_station_controllers_monitors(capsys, tmp_path, name):
+    out = tmp_path / "top.dot"
+    code, _, _ = run_cli(capsys, "diagram", name, "--out", str(out))
+    assert code == 0
+    top = out.read_text()
+    for block in ("_station", "controllers", "monitors"):
+        assert f">{block}" in top or block in top, block
+    inner = tmp_path / "inner.dot"
+    code, _, _ = run_cli(capsys, "diagram", name, "--out", str(inner), "--depth", "2")
+    assert code == 0
+    assert "plant" in inner.read_text() and "log." in inner.read_text()
+    assert "log." not in top  # the loggers sit inside the monitors
+
+
+def test_diagram_inner_systems_of_chapter_1(capsys, tmp_path):
     out = tmp_path / "puma.dot"
     code, _, _ = run_cli(
         capsys,
@@ -106,6 +121,8 @@ def test_diagram_writes_graphviz(capsys, tmp_path):
         "puma-sphere-position",
         "--out",
         str(out),
+        "--depth",
+        "2",
         "--set",
         "contact.model=kelvin_voigt",
     )
@@ -119,6 +136,10 @@ def test_diagram_writes_graphviz(capsys, tmp_path):
         "tool_contact_force",
     ):
         assert system in dot
+    code, _, err = run_cli(
+        capsys, "diagram", "puma-sphere-position", "--out", str(out), "--depth", "0"
+    )
+    assert code == 2 and "--depth = 0: a level from 1 to 5" in err
 
 
 def test_run_writes_timeseries(capsys, tmp_path):

@@ -220,6 +220,7 @@ def test_hydroelastic_static_force_at_operating_depth_is_c_delta(surface):
     assert_allclose(force, C * depth, rtol=0.02)
 
 
+@pytest.mark.slow
 def test_hydroelastic_force_is_quadratic_in_depth():
     config = ContactConfig(friction=0.0)
     half, double = (static_normal_force(SPHERE, config, d) for d in (0.001, 0.004))
@@ -227,6 +228,7 @@ def test_hydroelastic_force_is_quadratic_in_depth():
     assert 0.2 < half / 20.0 < 0.3 and 3.6 < double / 20.0 < 4.4
 
 
+@pytest.mark.slow
 def test_hydroelastic_damping_is_k_at_operating_depth():
     # SAP's per-face force k_f·(δ + (h + τ)·δ̇) gives F(v) − F(0) = (h + τ)·K·v and τ·K = k.
     config = ContactConfig(friction=0.0)
@@ -265,6 +267,7 @@ def test_kelvin_voigt_tissue_over_bone_adds_bone_stiffness_past_thickness():
     assert_allclose(below, C * 0.005 + 50.0 * C * (0.005 - t), rtol=0.005)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("surface", [SPHERE, Z_PATCH], ids=["sphere", "zSurface"])
 def test_hydroelastic_tissue_over_bone_is_much_stiffer_past_thickness(surface):
     t = 0.004

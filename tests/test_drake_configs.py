@@ -32,7 +32,7 @@ def test_set_reaches_the_built_plant(name):
         ["plant.time_step=0.002", "plant.penetration_allowance=0.002", "log_period=0.01"]
     )
     built = entry.build(entry.load(overrides))
-    plant = built.diagram.GetSubsystemByName("plant")
+    plant = built.plant
     assert plant.time_step() == 0.002
     assert plant.get_contact_model().name == "kHydroelasticWithFallback"
 

@@ -238,6 +238,7 @@ def test_ftl_at_s_start_is_the_initial_straight_arm(appendix2):
     assert_allclose(solution.arc_lengths[0], np.concatenate([[0], np.cumsum(lengths)]), atol=1e-15)
 
 
+@pytest.mark.slow
 def test_free_space_fold_is_the_shortest_of_the_four_csc(appendix2):
     # Far below the tunnel (a 1 m entry stub), nothing blocks any word: the planner must give
     # the least of the four lengths found by independent root finding.
@@ -258,6 +259,7 @@ def test_free_space_fold_is_the_shortest_of_the_four_csc(appendix2):
         assert _fold_length(folded, entry) == pytest.approx(min(lengths), rel=1e-9)
 
 
+@pytest.mark.slow
 def test_a_blocked_shortest_word_is_passed_over(appendix2):
     # Tip under wall B's foot, heading up-right: the shortest word (LSR) runs its straight
     # through wall B; the planner takes the shortest clear one instead (RSR).
@@ -293,6 +295,7 @@ def _clearance_over_motion(tunnel, radius, lengths, samples):
     return clearance, drift, folded
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("radius", appendix2_radii(0.1))
 def test_snakeman_clears_every_wall_from_the_initial_pose_to_the_exit(appendix2, radius):
     clearance, drift, _ = _clearance_over_motion(appendix2, radius, SNAKEMAN, 1500)
@@ -302,6 +305,7 @@ def test_snakeman_clears_every_wall_from_the_initial_pose_to_the_exit(appendix2,
     assert clearance == pytest.approx(min(math.sqrt(radius**2 - 0.05**2), 0.08 - radius), rel=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("radius", appendix2_radii(1.0))
 def test_um_arm_clears_every_wall_in_the_x10_tunnel(appendix2_x10, radius):
     clearance, drift, folded = _clearance_over_motion(appendix2_x10, radius, UM_ARM, 1500)

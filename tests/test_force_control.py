@@ -342,6 +342,7 @@ def test_drake_step_is_the_derived_recursion(k_pf):
 SHIFTED_TOLERANCE = {1e-3: 0.012, 1e-4: 0.002}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("time_step", sorted(SHIFTED_TOLERANCE))
 @pytest.mark.parametrize("damping_ratio", DAMPING_RATIOS)
 @pytest.mark.parametrize("k_pf", K_PF_VALUES)

@@ -2,10 +2,12 @@
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import LeafSystem
 
 from workbench.diagrams import get_scenario
-from workbench.diagrams.puma_massage import MakePumaMassageDiagram
+from workbench.diagrams.puma_massage import MakePumaMassageDiagram, ReadPumaRun
 from workbench.errors import WorkbenchInputError
+from workbench.simulation import RunDiagram
 from workbench.systems.tool_mode_switch import FORCE_MODE, POSITION_MODE, ToolModeSwitch
 
 
@@ -60,7 +62,7 @@ def test_tool_normal_velocity_is_the_penetration_rate():
     rng = np.random.default_rng(3)
     v = rng.normal(scale=0.3, size=7)
     plant.SetVelocities(plant_context, puma.model_instance, v)
-    sensor = built.diagram.GetSubsystemByName("tool_normal_velocity")
+    sensor = built.controllers.diagram.GetSubsystemByName("tool_normal_velocity")
     xdot = sensor.get_output_port().Eval(sensor.GetMyContextFromRoot(context))[0]
     frame = puma.tool_sphere_center_frame
     p_WC = frame.CalcPoseInWorld(plant_context).translation()
@@ -80,7 +82,7 @@ def test_relative_velocity_sensor_subtracts_the_breathing_tissue(sensor, seen):
     plant_context = built.plant.GetMyMutableContextFromRoot(context)
     joint = built.plant.GetJointByName("breathing_joint")
     joint.set_translation_rate(plant_context, 0.01)
-    sensor_system = built.diagram.GetSubsystemByName("tool_normal_velocity")
+    sensor_system = built.controllers.diagram.GetSubsystemByName("tool_normal_velocity")
     xdot = sensor_system.get_output_port().Eval(sensor_system.GetMyContextFromRoot(context))[0]
     # The tissue moves along the normal at the path's middle; at the start the tool sits on
     # another normal, so the component along it is 0.01·(n_mid·n_tool) towards the tool.
@@ -133,3 +135,42 @@ def test_switch_on_first_contact_has_no_force_jump():
     assert before > 0.0 and after <= 1.5 * before, (before, after)
     # And the law then brings it to f_d.
     assert f[-1] == pytest.approx(20.0, rel=0.01)
+
+
+class _PushHarder(LeafSystem):
+    """A force law of the test's own, with ForceControlLaw's ports: a PD that aims the
+    normal force at 1.5·f_d, f = f_e + K·(1.5·f_d − f_e) − B·ẋ."""
+
+    def __init__(self, tool_mass: float, stiffness: float):
+        super().__init__()
+        omega = 50.0  # [rad/s] m·ẍ + B·ẋ + K·k_p·x = K·1.5·f_d
+        self._K, self._B = omega**2 * tool_mass / stiffness, 2.0 * omega * tool_mass
+        for name in ("desired_force", "measured_force", "tool_velocity"):
+            self.DeclareVectorInputPort(name, 1)
+        self.DeclareVectorOutputPort("tool_force", 1, self._calc)
+
+    def _calc(self, context, output):
+        f_d = self.GetInputPort("desired_force").Eval(context)[0]
+        f_e = self.GetInputPort("measured_force").Eval(context)[0]
+        x_dot = self.GetInputPort("tool_velocity").Eval(context)[0]
+        output.SetAtIndex(0, f_e + self._K * (1.5 * f_d - f_e) - self._B * x_dot)
+
+
+def test_a_force_law_of_ones_own_is_swapped_in_without_editing_the_diagram():
+    entry, scenario = _force_scenario()
+    t_dwell = scenario.path.approach_time + scenario.path.dwell_time
+    scenario = entry.load({"contact.model": "kelvin_voigt", "duration": t_dwell})
+
+    def law(scenario, tool_mass):
+        return _PushHarder(tool_mass, scenario.contact.stiffness)
+
+    built = MakePumaMassageDiagram(scenario, force_law=law)
+    assert isinstance(built.controllers.law, _PushHarder)
+    simulator = RunDiagram(built.diagram, t_dwell, progress=False)
+    run = ReadPumaRun(built, simulator.get_context())
+    assert run.mode[-1] == FORCE_MODE
+    f_d = scenario.force_control.desired_force
+    assert run.contact[-1, 4] == pytest.approx(1.5 * f_d, rel=5e-3)
+    # The same scenario under law (14) holds f_d: the swap is what changed the force.
+    default, _ = entry.simulate(scenario)
+    assert default.contact[-1, 4] == pytest.approx(f_d, rel=5e-3)

@@ -10,6 +10,7 @@ from workbench.claims import ClaimResult
 from workbench.studies import mango_carry, mango_sweep
 
 
+@pytest.mark.slow
 def test_mango_carry_quick(tmp_path):
     out = tmp_path / mango_carry.NAME
     summary = mango_carry.run(out, quick=True)
@@ -52,6 +53,7 @@ def test_mango_carry_quick(tmp_path):
     assert "1.77 N" in result.ours
 
 
+@pytest.mark.slow
 def test_mango_sweep_quick(tmp_path):
     out = tmp_path / mango_sweep.NAME
     summary = mango_sweep.run(out, quick=True, executor="serial")

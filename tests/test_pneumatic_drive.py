@@ -177,6 +177,7 @@ def _carry_forces(time_step: float, substeps: int, control_period: float = 0.001
     return ReadMangoRun(built, simulator.get_context()).grasp_forces
 
 
+@pytest.mark.slow
 def test_the_plant_step_leaves_the_grasp_forces_alone():
     """The controller samples at its own 1 kHz, so a 2 ms plant step (two 1 ms flow steps)
     must give the grasp forces of a 0.5 ms one: the step is numerics, not the model. This
@@ -189,6 +190,7 @@ def test_the_plant_step_leaves_the_grasp_forces_alone():
     assert np.abs(coarse[..., :2] - fine[..., :2]).max() < 0.05 * scale
 
 
+@pytest.mark.slow
 def test_the_scenarios_own_step_keeps_the_studys_measures():
     """mango-carry's own step (4 ms in four 1 ms flow steps, chosen for speed: benchmarks/
     bench_mango_time_step.py) against a 0.5 ms step over the whole Appendix-1 move, on the

@@ -10,8 +10,13 @@ from workbench.diagrams.puma_massage import MakeBarePumaDiagram, MakePumaMassage
 from workbench.kinematics import puma
 
 
+def _tiers(names):
+    """Building a zSurface tissue's hydroelastic mesh takes ~17 s: those runs are the slow tier."""
+    return [pytest.param(n, marks=pytest.mark.slow) if "zsurface" in n else n for n in names]
+
+
 @pytest.mark.parametrize(
-    "name", sorted(n for n, e in scenarios().items() if e.chapter_name == "puma")
+    "name", _tiers(sorted(n for n, e in scenarios().items() if e.chapter_name == "puma"))
 )
 def test_every_chapter_1_scenario_runs(name):
     entry = get_scenario(name)

@@ -24,6 +24,7 @@ def _case(summary, k_pf, zeta, damping=100.0):
     return summary["cases"][f"kpf{k_pf:g}_zeta{zeta:g}_kv{damping:g}"]
 
 
+@pytest.mark.slow
 def test_quick_run_writes_its_files(result):
     out, summary = result
     for name in (
@@ -46,6 +47,7 @@ def test_quick_run_writes_its_files(result):
     )
 
 
+@pytest.mark.slow
 def test_the_step_starts_from_the_position_mode_force(result):
     # Position mode presses the 1 mm knot: ≈ c·h = 10 N (10.44 N measured); the law holds
     # 20 N after the step (gravity compensated), all cases within 0.2 % of f_d at the end.
@@ -56,6 +58,7 @@ def test_the_step_starts_from_the_position_mode_force(result):
         assert r["switch_time_s"] == pytest.approx(1.0, abs=1.5e-3)
 
 
+@pytest.mark.slow
 def test_puma_force_is_the_one_dof_discrete_loop(result):
     # The arm parked, the tool joint and Kelvin–Voigt contact are the 1-DOF recursion
     # (an independent model): F_n within 0.5 % of the step, settling within 5 ms.
@@ -66,6 +69,7 @@ def test_puma_force_is_the_one_dof_discrete_loop(result):
         assert r["overshoot"] == pytest.approx(r["overshoot_discrete"], abs=2e-3)
 
 
+@pytest.mark.slow
 def test_large_gain_settles_between_the_designed_and_the_effective_closed_forms(result):
     # k_pf = 10⁴, k_vf = 2√k_pf: the extra damping makes the loop slower than (13)'s
     # 5.834/√k_pf (58 ms; 83 ms measured), but the closed form at ζ_eff = 1.63 (118 ms)
@@ -79,6 +83,7 @@ def test_large_gain_settles_between_the_designed_and_the_effective_closed_forms(
     assert r["t_s"] > r["t_s_zeff"] / 1.5
 
 
+@pytest.mark.slow
 def test_tissue_damping_slows_the_critical_loop(result):
     # k_v = 0 removes k_pf·k_v/k_p = 25 1/s of damping (and the added mass): faster, and
     # ζ_eff = 1 + h·k_p/(2m√k_pf) = 1.27.
@@ -89,6 +94,7 @@ def test_tissue_damping_slows_the_critical_loop(result):
     assert bare["t_s_nominal"] < bare["t_s"] < bare["t_s_zeff"]
 
 
+@pytest.mark.slow
 def test_overshoot_falls_as_zeta_rises(result):
     _, summary = result
     overshoot = [_case(summary, 2500.0, z)["overshoot"] for z in study.QUICK_ZETAS]
@@ -100,6 +106,7 @@ def test_overshoot_falls_as_zeta_rises(result):
     assert r["overshoot"] == pytest.approx(r["overshoot_zeq_zero"], abs=2e-3)
 
 
+@pytest.mark.slow
 def test_claim_c4(result):
     _, summary = result
     (c,) = study.claims(summary)

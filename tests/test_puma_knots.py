@@ -172,6 +172,7 @@ def quick_summary(tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.slow
 def test_quick_study_writes_its_folder(quick_summary):
     out, summary = quick_summary
     for name in (
@@ -188,6 +189,7 @@ def test_quick_study_writes_its_folder(quick_summary):
     assert summary["parameters"]["kv"]["path"]["interpolation"] == "segments"
 
 
+@pytest.mark.slow
 def test_frictionless_kelvin_voigt_error_is_c_times_x1(quick_summary):
     """Law (9) is linear: the peak force error is c·x1 and falls as m(n)/m(n₀)."""
     _, summary = quick_summary
@@ -203,6 +205,7 @@ def test_frictionless_kelvin_voigt_error_is_c_times_x1(quick_summary):
     assert errors == sorted(errors, reverse=True)
 
 
+@pytest.mark.slow
 def test_friction_adds_saps_sliding_term_and_claim_holds(quick_summary):
     """With f = 0.25 SAP adds ≈ c·(δt + τ)·f·|v| everywhere; measured from the knots, the
     error is again c·x1, so C3 holds on the text's values."""

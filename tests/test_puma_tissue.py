@@ -119,6 +119,7 @@ def quick(tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.slow
 def test_quick_run_writes_its_files(quick):
     out, summary = quick
     for name in (
@@ -146,6 +147,7 @@ def test_quick_run_writes_its_files(quick):
     assert puma_tissue.claims(summary) == []
 
 
+@pytest.mark.slow
 def test_every_curve_passes_through_c_delta0_at_the_operating_depth(quick):
     _, summary = quick
     cases = summary["metrics"]["cases"]
@@ -154,6 +156,7 @@ def test_every_curve_passes_through_c_delta0_at_the_operating_depth(quick):
         assert_allclose(m["force_at_operating_depth_N"], C * 0.002, rtol=0.005, err_msg=case)
 
 
+@pytest.mark.slow
 def test_kelvin_voigt_is_law_9_and_bone_adds_in_parallel(quick):
     m = quick[1]["metrics"]
     assert m["kelvin_voigt_max_relative_error_vs_c_delta"] < 0.005
@@ -163,6 +166,7 @@ def test_kelvin_voigt_is_law_9_and_bone_adds_in_parallel(quick):
     assert_allclose(slopes["kelvin_voigt"], 1.0 + 100.0, rtol=0.005)
 
 
+@pytest.mark.slow
 def test_hydroelastic_bone_slope_follows_the_exact_spheres(quick):
     slopes = quick[1]["metrics"]["slope_ratio_past_thickness"]
     assert slopes["hydroelastic"] > 10.0
@@ -171,6 +175,7 @@ def test_hydroelastic_bone_slope_follows_the_exact_spheres(quick):
     )
 
 
+@pytest.mark.slow
 def test_hydroelastic_quadratic_fit_against_the_closed_forms(quick):
     fit = quick[1]["metrics"]["hydroelastic_quadratic_fit"]
     # Drake's curve against the exact sphere-in-sphere integral, fitted alike (1.4 % measured:
@@ -181,6 +186,7 @@ def test_hydroelastic_quadratic_fit_against_the_closed_forms(quick):
     assert fit["rms_residual_relative"] < 0.05
 
 
+@pytest.mark.slow
 def test_calibrated_modulus_scales_as_one_over_operating_depth(quick):
     e = quick[1]["metrics"]["modulus_vs_operating_depth"]
     d0, E = np.array(e["operating_depth_m"]), np.array(e["modulus_Pa"])

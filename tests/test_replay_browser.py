@@ -78,7 +78,13 @@ def _build_scene(
         plant.RegisterVisualGeometry(ball, RigidTransform(), Sphere(0.1), "ball", np.array(BLUE))
         plant.RegisterCollisionGeometry(ball, RigidTransform(), Sphere(0.1), "ball", friction)
     plant.Finalize()
-    handles = AddMeshcatVisualization(builder, plant, scene_graph, meshcat, **visualization_options)
+    handles = AddMeshcatVisualization(
+        builder,
+        scene_graph.get_query_output_port(),
+        meshcat,
+        contact_results=plant.get_contact_results_output_port(),
+        **visualization_options,
+    )
     simulator = Simulator(builder.Build())
     if ball is not None:
         plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())

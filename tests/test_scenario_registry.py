@@ -6,7 +6,12 @@ import pytest
 from workbench.diagrams import get_scenario, scenarios
 
 
-@pytest.mark.parametrize("name", sorted(scenarios()))
+def _tiers(names):
+    """Building a zSurface tissue's hydroelastic mesh takes ~17 s: those runs are the slow tier."""
+    return [pytest.param(n, marks=pytest.mark.slow) if "zsurface" in n else n for n in names]
+
+
+@pytest.mark.parametrize("name", _tiers(sorted(scenarios())))
 def test_every_scenario_simulates_and_writes_columns(name):
     entry = get_scenario(name)
     assert entry.file.is_file() and entry.description

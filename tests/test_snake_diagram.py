@@ -157,6 +157,7 @@ def test_cli_run_writes_timeseries(tmp_path, monkeypatch):
     )
 
 
+@pytest.mark.slow
 def test_um_scenario_smoke():
     # The 17-link UM run builds, plans and simulates a short piece.
     run, built = SimulateSnakeTunnel(_scenario("snake-tunnel-um", duration=0.2))

@@ -111,6 +111,7 @@ def test_fk_31_33_tilts_the_planar_chain(psi1):
 # --- FTL on the Appendix 2 tunnel --------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("radius", appendix2_radii(0.1)[[0, 4, 8]])
 def test_ftl_on_appendix2(radius):
     tunnel = load_tunnel("appendix2")
@@ -224,6 +225,7 @@ def _tunnels(draw):
     return _zigzag_tunnel(l, width, headings, extras), radius, np.array(links)
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_tunnels())
 def test_every_link_clears_every_wall_in_random_tunnels(case):

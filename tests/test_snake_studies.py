@@ -17,6 +17,7 @@ def tunnel_quick(tmp_path_factory):
     return out, snake_tunnel.run(out, quick=True, executor="serial")
 
 
+@pytest.mark.slow
 def test_snake_tunnel_quick_writes_its_files(tunnel_quick):
     out, summary = tunnel_quick
     assert set(summary["runs"]) == {"lab_folded_in_plane", "lab_folded_normal"}
@@ -36,10 +37,11 @@ def test_snake_tunnel_quick_writes_its_files(tunnel_quick):
             header = next(csv.reader(f))
         assert {"t", "torque_phi1", "torque_id_phi1", "a_sim_phi7", "clearance"} <= set(header)
         assert (out / r["jumps"]["file"]).exists()
-        assert r["gravity"].startswith(r["parameters"]["gravity"])
+        assert r["gravity"].startswith(r["parameters"]["gravity_direction"])
     assert (out / "peak_torques.png").exists() and (out / "cases.csv").exists()
 
 
+@pytest.mark.slow
 def test_snake_tunnel_quick_numbers(tunnel_quick):
     _, summary = tunnel_quick
     plane, normal = summary["runs"]["lab_folded_in_plane"], summary["runs"]["lab_folded_normal"]
@@ -71,6 +73,7 @@ def test_snake_tunnel_quick_numbers(tunnel_quick):
     assert plane["peak_torque"]["kgf_m"]["phi1"] == pytest.approx(plane["peak_N_m"] / KGF)
 
 
+@pytest.mark.slow
 def test_snake_tunnel_claims_carry_the_numbers(tunnel_quick):
     from workbench.studies import snake_tunnel
 
@@ -86,6 +89,7 @@ def test_snake_tunnel_claims_carry_the_numbers(tunnel_quick):
     assert str(plane["jumps"]["count"]) in c8.ours
 
 
+@pytest.mark.slow
 def test_snake_links_quick(tmp_path, tunnel_quick):
     from workbench.studies import snake_links
 

@@ -12,6 +12,7 @@ def _files(folder):
     return {p.name for p in folder.iterdir()}
 
 
+@pytest.mark.slow
 def test_puma_force_position_vs_force_control(tmp_path):
     study = get_study("puma-force")
     out = tmp_path / "puma-force"
@@ -35,6 +36,7 @@ def test_puma_force_position_vs_force_control(tmp_path):
     assert claim.claim == "C2" and "kelvin_voigt" in claim.ours
 
 
+@pytest.mark.slow
 def test_puma_breathing_force_control_beats_position_control(tmp_path):
     study = get_study("puma-breathing")
     out = tmp_path / "b"

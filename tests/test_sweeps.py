@@ -216,6 +216,7 @@ class _NoCases(ParameterSpace):
         return []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("listener", ["refused", "silent"])
 def test_unreachable_dask_address_fails_within_10_s_naming_it(listener):
     # "refused": a bound port nobody listens on. "silent": a port that accepts TCP but never
@@ -361,6 +362,7 @@ def test_declared_order_kept_when_completion_order_differs(tmp_path):
     assert [r["k2"] for r in _rows(tmp_path / "cases.csv")] == ["0.0", "1.0", "4.0", "9.0"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kwargs", [EXECUTORS[1], EXECUTORS[2]])
 def test_workers_are_recycled_after_max_tasks_per_child(kwargs):
     recycled = run_sweep(

@@ -166,6 +166,7 @@ def test_ports():
     assert sensor.num_continuous_states() == 0 and sensor.num_discrete_state_groups() == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model, tool_first, role", CASES, ids=IDS)
 def test_the_tool_is_on_the_intended_side_of_the_contact(model, tool_first, role):
     # Makes sure the cases below really cover both sign conventions.

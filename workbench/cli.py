@@ -91,6 +91,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("scenario")
     p.add_argument("--out", type=Path, required=True, help="FILE.dot or FILE.svg")
+    p.add_argument(
+        "--depth",
+        type=int,
+        default=1,
+        help="levels of sub-Diagrams drawn (default 1: station | controllers | monitors)",
+    )
     _add_set(p)
     p.set_defaults(func=_cmd_diagram)
     return parser
@@ -280,6 +286,8 @@ def _cmd_diagram(args) -> int:
     from workbench.diagrams import get_scenario
 
     entry = get_scenario(args.scenario)
+    if not 1 <= args.depth <= 5:
+        raise bad_value("--depth", args.depth, "a level from 1 to 5")
     if args.out.suffix not in (".dot", ".svg"):
         raise bad_value("--out", str(args.out), "a file name ending in .dot or .svg")
     if args.out.suffix == ".svg" and shutil.which("dot") is None:
@@ -289,7 +297,7 @@ def _cmd_diagram(args) -> int:
     if args.out.is_dir() or not (args.out.parent.is_dir() or not args.out.parent.exists()):
         raise bad_value("--out", str(args.out), "a file path (not a folder, not under a file)")
     built = entry.build(entry.load(_overrides(args)))
-    dot = built.diagram.GetGraphvizString(max_depth=1)
+    dot = built.diagram.GetGraphvizString(max_depth=args.depth)
     try:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         if args.out.suffix == ".dot":

@@ -182,6 +182,8 @@ def AddDriveMonitor(
     desired_state: OutputPort,
     config: DriveConfig,
     name: str = "drive",
+    *,
+    state: OutputPort | None = None,
 ) -> DriveMonitor:
     """Adds PdRegulator → DcMotor, fed from `plant`'s state and `desired_state` ([φ*; φ̇*],
     size 2n, the source the plant's desired_state input uses), to report M of (8).
@@ -190,7 +192,8 @@ def AddDriveMonitor(
     (why: see the module docstring), so a logger's torque sample at t_(n+1) equals the
     torque the plant applied over [t_n, t_(n+1)]. The hold starts at zero, so the sample at
     t = 0 (before any step) means nothing — as the plant's sampled net actuation is zero
-    there too. The monitor does not act on the plant.
+    there too. The monitor does not act on the plant. `state`: the port carrying the plant's
+    whole state [q; v] (default: the plant's own, when it is in `builder`).
     """
     _check_actuators(actuators, config)
     n = len(actuators)
@@ -199,8 +202,9 @@ def AddDriveMonitor(
     motor = builder.AddNamedSystem(f"{name}.dc_motor", DcMotor(config.b1, config.b2))
     pick_state = builder.AddNamedSystem(f"{name}.joint_state", MatrixGain(S_state))
     pick_velocity = builder.AddNamedSystem(f"{name}.joint_velocity", MatrixGain(S_velocity))
-    builder.Connect(plant.get_state_output_port(), pick_state.get_input_port())
-    builder.Connect(plant.get_state_output_port(), pick_velocity.get_input_port())
+    state = state if state is not None else plant.get_state_output_port()
+    builder.Connect(state, pick_state.get_input_port())
+    builder.Connect(state, pick_velocity.get_input_port())
     if plant.time_step() > 0:
         hold = builder.AddNamedSystem(
             f"{name}.desired_state_hold", ZeroOrderHold(plant.time_step(), 2 * n)

@@ -8,7 +8,12 @@ scene command as base64 `data:` URLs, so it opens from disk with no server and n
 Typical use (what the CLI's `--record FILE.html` does):
 
     meshcat = StartMeshcat()
-    handles = AddMeshcatVisualization(builder, plant, scene_graph, meshcat)
+    handles = AddMeshcatVisualization(
+        builder,
+        scene_graph.get_query_output_port(),
+        meshcat,
+        contact_results=plant.get_contact_results_output_port(),
+    )
     diagram = builder.Build()
     simulator = Simulator(diagram)
     start_recording(handles)
@@ -33,11 +38,9 @@ from pydrake.geometry import (
     MeshcatVisualizer,
     MeshcatVisualizerParams,
     Role,
-    SceneGraph,
 )
 from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, OutputPort
 
 from workbench.errors import bad_value
 
@@ -102,26 +105,28 @@ class MeshcatHandles:
 
 def AddMeshcatVisualization(
     builder: DiagramBuilder,
-    plant: MultibodyPlant,
-    scene_graph: SceneGraph,
+    query_port: OutputPort,
     meshcat: Meshcat,
     *,
+    contact_results: OutputPort | None = None,
     show_contact_forces: bool = True,
     show_proximity: bool = False,
     publish_period: float = DEFAULT_PUBLISH_PERIOD,
 ) -> MeshcatHandles:
-    """Adds named Meshcat visualizers for `plant`'s geometry and contact forces.
+    """Adds named Meshcat visualizers for a scene's geometry and its plant's contact forces.
 
     Adds "meshcat_illustration" (illustration geometry), optionally "meshcat_proximity"
     (collision geometry, hidden by default) and "meshcat_contact_forces" (a ContactVisualizer,
     which draws point-contact forces and hydroelastic force/moment arrows alike).
 
     Args:
-        builder: the DiagramBuilder that already holds `plant` and `scene_graph`.
-        plant: a finalised MultibodyPlant connected to `scene_graph`.
-        scene_graph: the SceneGraph whose query port the visualizers read.
+        builder: the DiagramBuilder that holds the ports' systems (a station Diagram exports
+            them as ``scene_graph.query`` and ``plant.contact_results``).
+        query_port: the SceneGraph's query output, which the visualizers read.
         meshcat: from `StartMeshcat`.
-        show_contact_forces: add the ContactVisualizer.
+        contact_results: the MultibodyPlant's contact results output, for the contact
+            forces (with `show_contact_forces`).
+        show_contact_forces: add the ContactVisualizer (needs `contact_results`).
         show_proximity: add the hidden proximity-geometry layer; off by default because
             every recorded layer adds to the replay.
         publish_period: seconds between frames, for the live view and the replay alike.
@@ -131,7 +136,6 @@ def AddMeshcatVisualization(
     """
     if not isinstance(publish_period, int | float) or not publish_period > 0.0:
         raise bad_value("publish_period", publish_period, "a positive number of seconds")
-    query_port = scene_graph.get_query_output_port()
 
     def _add_geometry_visualizer(name: str, params: MeshcatVisualizerParams) -> MeshcatVisualizer:
         visualizer = builder.AddNamedSystem(name, MeshcatVisualizer(meshcat, params))
@@ -157,13 +161,13 @@ def AddMeshcatVisualization(
         )
     contact = None
     if show_contact_forces:
+        if contact_results is None:
+            raise bad_value("contact_results", None, "the plant's contact results output port")
         contact = builder.AddNamedSystem(
             "meshcat_contact_forces",
             ContactVisualizer(meshcat, ContactVisualizerParams(publish_period=publish_period)),
         )
-        builder.Connect(
-            plant.get_contact_results_output_port(), contact.contact_results_input_port()
-        )
+        builder.Connect(contact_results, contact.contact_results_input_port())
         builder.Connect(query_port, contact.query_object_input_port())
     return MeshcatHandles(
         meshcat=meshcat, illustration=illustration, proximity=proximity, contact=contact
