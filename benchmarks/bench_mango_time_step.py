@@ -103,14 +103,13 @@ def _explicit_friction(name: str, steps) -> dict:
     1/(arm²·(M⁻¹)_jj) with the robots free (one arm alone), and with the closed chain (the
     two ball constraints, the box held on the table in z, roll and pitch) as in the carry."""
     from pydrake.multibody.tree import JacobianWrtVariable
-    from pydrake.systems.framework import DiagramBuilder
 
     from workbench.diagrams import get_scenario
-    from workbench.diagrams.mango_carry import AddMangoStation
+    from workbench.diagrams.mango_station import MakeMangoStation
     from workbench.kinematics import mango
 
     scenario = get_scenario(name).load({})
-    station = AddMangoStation(DiagramBuilder(), scenario)
+    station = MakeMangoStation(scenario)
     plant, scene, plan = station.plant, station.scene, station.carry.plan
     context = plant.CreateDefaultContext()
     world = plant.world_frame()

@@ -5,7 +5,7 @@
 * FTL IK for 17 links on the ×10 tunnel, positions alone and with exact rates, in time samples
   per second (target ≥ 2000 /s);
 * snake-tunnel-um: real-time factor of the full Diagram (monitors, loggers) and of the bare one
-  (plant, reference, drives: `MakeBareSnakeDiagram`) on one core, best of `--repeats`, in a
+  (station and controllers: `MakeBareSnakeDiagram`) on one core, best of `--repeats`, in a
   child process (so its peak memory is its own); target ≥ 2× real time.
 
     python -m benchmarks.bench_snake [--repeats 2] [--quick]
@@ -35,7 +35,7 @@ def _best(function, repeats: int) -> float:
 
 def _planning(repeats: int) -> dict:
     from workbench.diagrams import get_scenario
-    from workbench.diagrams.snake_tunnel import _load_tunnel, _plan_geometry
+    from workbench.diagrams.snake_plan import _load_tunnel, _plan_geometry
     from workbench.planning.tangent_arc import plan_path
     from workbench.planning.tunnel import load_tunnel
 

@@ -1,335 +1,47 @@
 """Chapter 3's Diagram: the SnakeMan arm follows the tunnel planner's path (3.2–3.3).
 
-    PlanSnakePath: tunnel ─► tangent-and-arc path (34) (+ folding into the mouth) ─► tip law
-        s(t) ─► FTL IK with exact rates ─► q*, q̇*, q̈* sampled every reference_period
-    reference (TrajectorySource, cubic Hermite of [q*, q̇*] with derivatives [q̇*, q̈*])
-        ├─ computed_torque: InverseDynamicsController(q*, q̇*, q̈*, state) ─► plant actuation
-        └─ pd: [q*, q̇*] one step ahead ─► plant desired_state (PD-controlled actuators)
-    plant (SAP, hydroelastic) ─query─► ClearanceMonitor ─► clearance (min link–wall distance)
-                              ─contact results─► ContactForceMonitor ─► contact force, its max
+    ┌ controllers ───────────────────┐      ┌ snake_station ───────────────────┐
+    │ reference (FTL plan, spline),  │ ───► │ plant (SAP, hydroelastic) + scene │
+    │ computed torque, or PD command │ ◄─── │ graph: arm, carriage, walls; the  │
+    │ one step ahead + zero torque   │      │ PD servo (drive.kind = pd)        │
+    └───────────────┬────────────────┘      └────────────────┬─────────────────┘
+                    └──────────► ┌ monitors ──────────────────▼─────────────────┐
+                                 │ ClearanceMonitor (least link–wall distance), │
+                                 │ ContactForceMonitor, the run's loggers       │
+                                 └──────────────────────────────────────────────┘
 
-Why a precomputed reference: FTL with rates is vectorised (≈ 2·10⁴ samples/s for 17 links,
-benchmarks/bench_snake.py), so the whole programme costs a fraction of a second up front, and
-a C++ TrajectorySource then costs nothing per step, where a Python system solving FTL at each
-1 ms step would dominate the run. The cubic Hermite spline matches q* and q̇* at every sample
-and its derivative of the q̇* rows matches q̈* there (quadratic between samples), so the
-desired acceleration is consistent with the desired velocity; across a piece junction it
-spreads the acceleration jump over one sampling period.
+Each block is a Diagram of its own (`snake_station`, `snake_controllers`, `snake_monitors`);
+`workbench diagram` draws the three. The plan (`snake_plan`: tunnel ─► tangent-and-arc path
+(34) ─► tip law ─► FTL IK with exact rates ─► q*, q̇*, q̈*) is made before anything is built.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat, Rgba
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import PdControllerGains
-from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (
-    ConstantVectorSource,
-    Demultiplexer,
-    LogVectorOutput,
-    TrajectorySource,
-    VectorLogSink,
-)
-from pydrake.trajectories import PiecewisePolynomial
+from pydrake.systems.primitives import VectorLogSink
 
-from workbench.clearance import ClearanceMonitor, ContactForceMonitor, centerline_clearance
+from workbench.clearance import ClearanceMonitor, ContactForceMonitor
 from workbench.diagrams.chapter import Chapter
+from workbench.diagrams.snake_controllers import MakeSnakeControllers, SnakeControllers
+from workbench.diagrams.snake_monitors import MakeSnakeMonitors, SnakeMonitors
+from workbench.diagrams.snake_plan import PlanSnakePath, SnakePlan
 from workbench.diagrams.snake_scenario import SnakeScenario
-from workbench.errors import bad_value
-from workbench.kinematics.snake import FtlMotion, follow_the_leader_rates
+from workbench.diagrams.snake_station import MakeSnakeStation, SnakeStation
 from workbench.metrics import max_tracking_error
-from workbench.planning.tangent_arc import TangentArcPath, plan_path
-from workbench.planning.time_laws import quintic_blend
-from workbench.planning.tunnel import TunnelConfig, load_tunnel, wall_distance
 from workbench.snake_metrics import peak_efforts
-from workbench.snake_model import (
-    AddSnake,
-    AddTunnelWalls,
-    FilterLinkCollisions,
-    SnakeContactProperties,
-    SnakeModel,
-    snake_positions,
-)
+from workbench.snake_model import SnakeModel
 from workbench.viz.meshcat_tools import AddMeshcatVisualization, MeshcatHandles
 
 KGF = 9.80665
 """1 kgf [N] (the dissertation states torques in kgf·m and kgf·cm)."""
 
 
-# --- the plan -------------------------------------------------------------------------------
-
-
-@dataclass
-class SnakePlan:
-    """The planned path and the sampled FTL reference of one scenario."""
-
-    tunnel: TunnelConfig
-    path: TangentArcPath
-    radius: float
-    s_start: float
-    """The tip's arc length at rest at the start (Σl: the arm on the path behind it) [m]."""
-    s_mouth: float
-    """Arc length of the tunnel mouth (the first tangent point) [m]."""
-    s_end: float
-    """The tip's arc length at the end [m]."""
-    folded: bool
-    """True: the path starts with workbench.planning.folding's folding path; False: a straight
-    lead-in of the arm's length."""
-    times: np.ndarray
-    """Reference sample times (T,) [s]."""
-    s_tip: np.ndarray
-    """(T, 3): the tip's s, ṡ, s̈ [m, m/s, m/s²]."""
-    motion: FtlMotion
-    q: np.ndarray
-    """(T, n + 3) positions [x0, y0, ψ1, φ1 … φn] [m, rad]."""
-    v: np.ndarray
-    """(T, n + 3) velocities [m/s, rad/s]."""
-    a: np.ndarray
-    """(T, n + 3) accelerations [m/s², rad/s²]."""
-    link_lengths: np.ndarray
-    planned_clearance: float
-    """Least centre-line distance of any link to any wall over the samples [m]."""
-
-    @property
-    def peak_tip_speed(self) -> float:
-        return float(np.abs(self.s_tip[:, 1]).max())
-
-    @property
-    def tunnel_width(self) -> float:
-        """The corridor's narrowest width [m]: the clearance monitor's range."""
-        return wall_distance(*self.walls)
-
-    @property
-    def walls(self) -> list[np.ndarray]:
-        return [np.asarray(self.tunnel.wall_a, float), np.asarray(self.tunnel.wall_b, float)]
-
-    def trajectory(self) -> PiecewisePolynomial:
-        """Cubic Hermite spline of x* = [q*, q̇*] with derivative [q̇*, q̈*]."""
-        x = np.hstack([self.q, self.v]).T
-        x_dot = np.hstack([self.v, self.a]).T
-        return PiecewisePolynomial.CubicHermite(self.times, x, x_dot)
-
-
-def _tip_law(t: np.ndarray, duration: float, s0: float, s1: float) -> np.ndarray:
-    """s, ṡ, s̈ of the quintic rest-to-rest blend (time_laws.quintic_blend) from s0 to s1."""
-    u = np.clip(t / duration, 0.0, 1.0)
-    ds = s1 - s0
-    s = s0 + ds * quintic_blend(u)
-    s_dot = ds * 30 * u**2 * (1 - u) ** 2 / duration
-    s_ddot = ds * 60 * u * (1 - u) * (1 - 2 * u) / duration**2
-    return np.stack([s, s_dot, s_ddot], axis=1)
-
-
-def _load_tunnel(scenario: SnakeScenario) -> TunnelConfig:
-    tunnel = load_tunnel(scenario.tunnel.name)
-    # The limits hold against this arm's longest link, not the file's design value.
-    return dataclasses.replace(tunnel, link_length=float(scenario.arm.lengths().max()))
-
-
-def _plan_geometry(scenario: SnakeScenario, tunnel: TunnelConfig):
-    """(path, s_start, s_mouth, s_end, folded): the one place that picks the folding path
-    (when workbench.planning.folding exists and path.fold) or the straight lead-in."""
-    lengths = scenario.arm.lengths()
-    settings = scenario.path
-    try:
-        from workbench.planning import folding
-    except ImportError:
-        folding = None
-    if folding is not None and settings.fold:
-        base, heading = folding.default_initial_pose(tunnel, settings.radius, lengths)
-        plan = folding.plan_folded_path(
-            tunnel, settings.radius, lengths, base, heading, lead_out=settings.lead_out
-        )
-        return plan.path, float(plan.s_start), float(plan.s_mouth), float(plan.s_end), True
-    total = float(lengths.sum())
-    path = plan_path(tunnel, settings.radius, lead_in=total, lead_out=settings.lead_out)
-    return path, total, total, path.length, False
-
-
-def PlanSnakePath(scenario: SnakeScenario) -> SnakePlan:
-    """The scenario's path and FTL reference (validates; raises WorkbenchInputError on a
-    tunnel outside its limits for this arm, a bad radius, …)."""
-    scenario.validate()
-    tunnel = _load_tunnel(scenario)
-    path, s_start, s_mouth, s_end, folded = _plan_geometry(scenario, tunnel)
-    motion_settings = scenario.motion
-    horizon = max(scenario.sim_duration, motion_settings.traverse_time + motion_settings.hold_time)
-    period = motion_settings.reference_period
-    count = int(np.ceil(horizon / period - 1e-9)) + 1
-    times = np.arange(count) * period
-    s_tip = _tip_law(times, motion_settings.traverse_time, s_start, s_end)
-    lengths = scenario.arm.lengths()
-    motion = follow_the_leader_rates(path, s_tip[:, 0], s_tip[:, 1], s_tip[:, 2], lengths)
-    joints = motion.solution.joint_positions
-    zeros = np.zeros((count, 1))
-    q = snake_positions(joints[:, 0], motion.solution.phi)
-    v = np.hstack([motion.joint_velocities[:, 0], zeros, motion.phi_dot])
-    a = np.hstack([motion.joint_accelerations[:, 0], zeros, motion.phi_ddot])
-    walls = [np.asarray(tunnel.wall_a, float), np.asarray(tunnel.wall_b, float)]
-    planned_clearance = float(centerline_clearance(joints, walls).min())
-    # The planner keeps the links' centre lines clear; the capsules and fins have thickness.
-    thickness = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
-    if thickness >= planned_clearance:
-        raise bad_value(
-            "arm.link_radius + tunnel.wall_thickness/2",
-            round(thickness, 6),
-            f"must stay below the planned centre-line clearance {planned_clearance:.4g} m "
-            f"(r = {scenario.path.radius:g} m), or the links start inside the walls",
-        )
-    return SnakePlan(
-        tunnel=tunnel,
-        path=path,
-        radius=scenario.path.radius,
-        s_start=s_start,
-        s_mouth=s_mouth,
-        s_end=s_end,
-        folded=folded,
-        times=times,
-        s_tip=s_tip,
-        motion=motion,
-        q=q,
-        v=v,
-        a=a,
-        link_lengths=lengths,
-        planned_clearance=planned_clearance,
-    )
-
-
 # --- the Diagram ----------------------------------------------------------------------------
-
-
-@dataclass
-class SnakeStation:
-    """The plant, its control model and the reference, as added to a builder."""
-
-    plant: MultibodyPlant
-    scene_graph: object
-    snake: SnakeModel
-    wall_geometries: list
-    control_plant: MultibodyPlant
-    """A continuous copy of the arm without geometry: the computed-torque model, and M(q0)
-    for the PD gains."""
-    reference: TrajectorySource
-    """[q*, q̇*, q̇*′, q̈*′] (the spline and its derivative)."""
-    reference_split: Demultiplexer
-    """Outputs 0: x* = [q*, q̇*], 2: q̈*."""
-    plan: SnakePlan
-    controller: InverseDynamicsController | None = None
-
-
-def _contact_properties(scenario: SnakeScenario) -> SnakeContactProperties:
-    c = scenario.contact
-    return SnakeContactProperties(
-        hydroelastic_modulus=c.hydroelastic_modulus, dissipation=c.dissipation, friction=c.friction
-    )
-
-
-def _control_plant(scenario: SnakeScenario) -> tuple[MultibodyPlant, SnakeModel]:
-    plant = MultibodyPlant(0.0)
-    snake = AddSnake(
-        plant,
-        link_lengths=scenario.arm.lengths(),
-        link_masses=scenario.arm.masses(),
-        link_radius=scenario.arm.link_radius,
-        carriage_mass=scenario.arm.carriage_mass,
-        contact=None,
-    )
-    plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_vector)
-    plant.Finalize()
-    return plant, snake
-
-
-def _pd_gains(scenario: SnakeScenario, control: MultibodyPlant, q0: np.ndarray):
-    context = control.CreateDefaultContext()
-    control.SetPositions(context, q0)
-    inertia = np.diag(control.CalcMassMatrix(context)).copy()
-    w, zeta = scenario.drive.natural_frequency, scenario.drive.damping_ratio
-    return w**2 * inertia, 2 * zeta * w * inertia
-
-
-def AddSnakeStation(builder: DiagramBuilder, scenario: SnakeScenario) -> SnakeStation:
-    """Plans the scenario and adds the plant (arm, carriage, walls), the reference and the
-    drives to `builder`: everything that acts on the plant."""
-    plan = PlanSnakePath(scenario)
-    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
-    plant.set_name("plant")
-    plant.mutable_gravity_field().set_gravity_vector(scenario.gravity_vector)
-    control, _ = _control_plant(scenario)
-    q0 = plan.q[0]
-    drive = scenario.drive
-    limits = None
-    if drive.kind == "pd":
-        n = scenario.arm.links
-        force = np.inf if drive.force_limit is None else drive.force_limit
-        torque = np.inf if drive.torque_limit is None else drive.torque_limit
-        limits = [force, force] + [torque] * (n + 1)
-    contact = _contact_properties(scenario)
-    snake = AddSnake(
-        plant,
-        link_lengths=plan.link_lengths,
-        link_masses=scenario.arm.masses(),
-        link_radius=scenario.arm.link_radius,
-        carriage_mass=scenario.arm.carriage_mass,
-        contact=contact,
-        effort_limits=limits,
-    )
-    walls = AddTunnelWalls(
-        plant,
-        plan.walls,
-        thickness=scenario.tunnel.wall_thickness,
-        height=scenario.tunnel.wall_height,
-        contact=contact,
-    )
-    if drive.kind == "pd":
-        kp, kd = _pd_gains(scenario, control, q0)
-        for actuator, p, d in zip(snake.actuators, kp, kd):
-            actuator.set_controller_gains(PdControllerGains(p=p, d=d))
-    plant.Finalize()
-    FilterLinkCollisions(plant, scene_graph, snake)
-    plant.SetDefaultPositions(snake.model_instance, q0)
-
-    nq = q0.size
-    trajectory = plan.trajectory()
-    reference = builder.AddNamedSystem(
-        "reference", TrajectorySource(trajectory, output_derivative_order=1)
-    )
-    split = builder.AddNamedSystem("reference_split", Demultiplexer([2 * nq, nq, nq]))
-    builder.Connect(reference.get_output_port(), split.get_input_port())
-    station = SnakeStation(plant, scene_graph, snake, walls, control, reference, split, plan)
-    actuation = plant.get_actuation_input_port(snake.model_instance)
-    if drive.kind == "computed_torque":
-        w, zeta = drive.natural_frequency, drive.damping_ratio
-        controller = builder.AddNamedSystem(
-            "computed_torque",
-            InverseDynamicsController(
-                control, np.full(nq, w**2), np.zeros(nq), np.full(nq, 2 * zeta * w), True
-            ),
-        )
-        builder.Connect(
-            plant.get_state_output_port(snake.model_instance),
-            controller.get_input_port_estimated_state(),
-        )
-        builder.Connect(split.get_output_port(0), controller.get_input_port_desired_state())
-        builder.Connect(split.get_output_port(2), controller.get_input_port_desired_acceleration())
-        builder.Connect(controller.get_output_port_control(), actuation)
-        station.controller = controller
-    else:
-        # The discrete plant's PD aims at the desired state read at the start of a step, so the
-        # arm would trail by one step; the command leads the reference by h (as in chapter 1).
-        lead = trajectory.Clone()
-        lead.shiftRight(-scenario.time_step)
-        command = builder.AddNamedSystem("pd_command", TrajectorySource(lead))
-        builder.Connect(
-            command.get_output_port(), plant.get_desired_state_input_port(snake.model_instance)
-        )
-        feedforward = builder.AddNamedSystem("feedforward", ConstantVectorSource(np.zeros(nq)))
-        builder.Connect(feedforward.get_output_port(), actuation)
-    return station
 
 
 @dataclass
@@ -337,25 +49,63 @@ class SnakeTunnelDiagram:
     """What `MakeSnakeTunnelDiagram` built, with handles to read a run."""
 
     diagram: Diagram
-    plant: MultibodyPlant
-    snake: SnakeModel
-    plan: SnakePlan
-    loggers: dict[str, VectorLogSink]
-    meshcat: MeshcatHandles | None
     station: SnakeStation
-    clearance: ClearanceMonitor
-    contact: ContactForceMonitor
-    scenario: SnakeScenario = None
+    controllers: SnakeControllers
+    monitors: SnakeMonitors | None
+    meshcat: MeshcatHandles | None
+    scenario: SnakeScenario
+
+    @property
+    def plant(self) -> MultibodyPlant:
+        return self.station.plant
+
+    @property
+    def snake(self) -> SnakeModel:
+        return self.station.snake
+
+    @property
+    def plan(self) -> SnakePlan:
+        return self.station.plan
+
+    @property
+    def loggers(self) -> dict[str, VectorLogSink]:
+        return self.monitors.loggers
+
+    @property
+    def clearance(self) -> ClearanceMonitor:
+        return self.monitors.clearance
+
+    @property
+    def contact(self) -> ContactForceMonitor:
+        return self.monitors.contact
 
     def CreateInitialContext(self):
         """The Diagram's default context: the arm at rest on the reference's first sample."""
         return self.diagram.CreateDefaultContext()
 
 
+def _AddStationAndControllers(
+    builder: DiagramBuilder, scenario: SnakeScenario
+) -> tuple[SnakeStation, SnakeControllers]:
+    """Adds both and connects every station input to the controllers' output of its name,
+    and every controllers' input to the station's output of its name."""
+    station = MakeSnakeStation(scenario)
+    controllers = MakeSnakeControllers(scenario, station)
+    builder.AddSystem(station.diagram)
+    builder.AddSystem(controllers.diagram)
+    for i in range(station.diagram.num_input_ports()):
+        name = station.diagram.get_input_port(i).get_name()
+        builder.Connect(controllers.diagram.GetOutputPort(name), station.diagram.get_input_port(i))
+    for i in range(controllers.diagram.num_input_ports()):
+        name = controllers.diagram.get_input_port(i).get_name()
+        builder.Connect(station.diagram.GetOutputPort(name), controllers.diagram.get_input_port(i))
+    return station, controllers
+
+
 def MakeBareSnakeDiagram(scenario: SnakeScenario) -> tuple[Diagram, SnakeStation]:
-    """Only what acts on the plant (no monitors, loggers): the benchmarks' baseline."""
+    """The station and its controllers, no monitors or loggers: the benchmarks' baseline."""
     builder = DiagramBuilder()
-    station = AddSnakeStation(builder, scenario)
+    station, _ = _AddStationAndControllers(builder, scenario)
     diagram = builder.Build()
     diagram.set_name("snake_bare")
     return diagram, station
@@ -366,46 +116,28 @@ def MakeSnakeTunnelDiagram(
 ) -> SnakeTunnelDiagram:
     """Builds the named Diagram of one chapter-3 scenario (plans its path first).
 
-    Its default context starts the arm at rest on the reference's first sample.
+    Its default context starts the arm at rest on the reference's first sample. Exported:
+    snake.state, snake.actuation (the net actuation), snake.clearance, snake.max_contact_force.
     """
     builder = DiagramBuilder()
-    station = AddSnakeStation(builder, scenario)
-    plant, snake, plan = station.plant, station.snake, station.plan
-    clearance = builder.AddNamedSystem(
-        "clearance_monitor",
-        ClearanceMonitor(snake.link_geometries, station.wall_geometries, plan.tunnel_width),
-    )
-    builder.Connect(
-        station.scene_graph.get_query_output_port(), clearance.get_query_object_input_port()
-    )
-    contact = builder.AddNamedSystem("contact_monitor", ContactForceMonitor(scenario.time_step))
-    builder.Connect(
-        plant.get_contact_results_output_port(), contact.get_contact_results_input_port()
-    )
-
-    period = scenario.log_period
-    loggers = {
-        "state": LogVectorOutput(
-            plant.get_state_output_port(snake.model_instance), builder, period
-        ),
-        "desired": LogVectorOutput(station.reference_split.get_output_port(0), builder, period),
-        "desired_acceleration": LogVectorOutput(
-            station.reference_split.get_output_port(2), builder, period
-        ),
-        "torque": LogVectorOutput(
-            plant.get_net_actuation_output_port(snake.model_instance), builder, period
-        ),
-        "clearance": LogVectorOutput(clearance.clearance, builder, period),
-        "contact_force": LogVectorOutput(contact.contact_force, builder, period),
-        "max_contact_force": LogVectorOutput(contact.max_contact_force, builder, period),
+    station, controllers = _AddStationAndControllers(builder, scenario)
+    monitors = MakeSnakeMonitors(scenario, station)
+    builder.AddSystem(monitors.diagram)
+    sources = {
+        "snake.state": station.diagram.GetOutputPort("snake.state"),
+        "snake.net_actuation": station.diagram.GetOutputPort("snake.net_actuation"),
+        "scene_graph.query": station.diagram.GetOutputPort("scene_graph.query"),
+        "plant.contact_results": station.diagram.GetOutputPort("plant.contact_results"),
+        "reference.state": controllers.diagram.GetOutputPort("reference.state"),
+        "reference.acceleration": controllers.diagram.GetOutputPort("reference.acceleration"),
     }
-    for name, logger in loggers.items():
-        logger.set_name(f"log.{name}")
+    for name, port in sources.items():
+        builder.Connect(port, monitors.diagram.GetInputPort(name))
     for port, name in [
-        (plant.get_state_output_port(snake.model_instance), "snake.state"),
-        (plant.get_net_actuation_output_port(snake.model_instance), "snake.actuation"),
-        (clearance.clearance, "snake.clearance"),
-        (contact.max_contact_force, "snake.max_contact_force"),
+        (station.diagram.GetOutputPort("snake.state"), "snake.state"),
+        (station.diagram.GetOutputPort("snake.net_actuation"), "snake.actuation"),
+        (monitors.diagram.GetOutputPort("snake.clearance"), "snake.clearance"),
+        (monitors.diagram.GetOutputPort("snake.max_contact_force"), "snake.max_contact_force"),
     ]:
         builder.ExportOutput(port, name)
 
@@ -413,32 +145,33 @@ def MakeSnakeTunnelDiagram(
     if meshcat is not None:
         handles = AddMeshcatVisualization(
             builder,
-            station.scene_graph.get_query_output_port(),
+            station.diagram.GetOutputPort("scene_graph.query"),
             meshcat,
-            contact_results=plant.get_contact_results_output_port(),
+            contact_results=station.diagram.GetOutputPort("plant.contact_results"),
         )
-        s = np.linspace(0.0, plan.path.length, 2000)
-        points = np.hstack([plan.path.point(s), np.zeros((s.size, 1))])
-        meshcat.SetLine("/plan/path", np.asfortranarray(points.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0))
-        centre = np.append(np.vstack(plan.walls).mean(axis=0), 0.0)
-        span = float(np.ptp(np.vstack(plan.walls), axis=0).max())
-        meshcat.SetCameraPose(centre + np.array([0.0, -0.6 * span, 1.4 * span]), centre)
+        _DrawPlan(meshcat, station.plan)
     diagram = builder.Build()
     diagram.set_name(
         f"snake_tunnel[{scenario.arm.links} links, {scenario.drive.kind}, gravity {scenario.gravity_setting}]"
     )
     return SnakeTunnelDiagram(
         diagram=diagram,
-        plant=plant,
-        snake=snake,
-        plan=plan,
-        loggers=loggers,
-        meshcat=handles,
         station=station,
-        clearance=clearance,
-        contact=contact,
+        controllers=controllers,
+        monitors=monitors,
+        meshcat=handles,
         scenario=scenario,
     )
+
+
+def _DrawPlan(meshcat: Meshcat, plan: SnakePlan) -> None:
+    """The planned path and a view from above the tunnel."""
+    s = np.linspace(0.0, plan.path.length, 2000)
+    points = np.hstack([plan.path.point(s), np.zeros((s.size, 1))])
+    meshcat.SetLine("/plan/path", np.asfortranarray(points.T), 3.0, Rgba(0.1, 0.3, 0.9, 1.0))
+    centre = np.append(np.vstack(plan.walls).mean(axis=0), 0.0)
+    span = float(np.ptp(np.vstack(plan.walls), axis=0).max())
+    meshcat.SetCameraPose(centre + np.array([0.0, -0.6 * span, 1.4 * span]), centre)
 
 
 # --- a run ----------------------------------------------------------------------------------
@@ -607,3 +340,18 @@ CHAPTER = Chapter(
     read_run=ReadSnakeRun,
     metrics=SnakeRunMetrics,
 )
+
+
+__all__ = [
+    "CHAPTER",
+    "KGF",
+    "MakeBareSnakeDiagram",
+    "MakeSnakeTunnelDiagram",
+    "PlanSnakePath",
+    "ReadSnakeRun",
+    "SnakePlan",
+    "SnakeRun",
+    "SnakeRunMetrics",
+    "SnakeTunnelDiagram",
+    "tip_positions",
+]

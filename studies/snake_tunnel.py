@@ -92,7 +92,7 @@ def case(params: dict) -> CaseResult:
     run, built = entry.simulate(scenario)
     plan = built.plan
     names = run.joint_names
-    control = built.station.control_plant
+    control = built.controllers.control_plant
     # Inverse dynamics along the whole reference (every reference sample, finer than the log).
     tau_id = inverse_dynamics_torques(control, plan.q, plan.v, plan.a)
     at_log = np.searchsorted(plan.times, run.t - 1e-9)

@@ -98,7 +98,7 @@ def test_bad_input_leaves_no_report(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("name", ["puma-sphere-force"])
+@pytest.mark.parametrize("name", ["puma-sphere-force", "mango-carry", "snake-tunnel-lab"])
 def test_diagram_draws_station_controllers_monitors(capsys, tmp_path, name):
     out = tmp_path / "top.dot"
     code, _, _ = run_cli(capsys, "diagram", name, "--out", str(out))

@@ -40,10 +40,16 @@ def test_entry_loads_and_the_diagram_has_its_ports():
     assert diagram.GetOutputPort("grasp.forces").size() == 6
     assert diagram.GetOutputPort("mango1.state").size() == 8  # θ1, θ2, d3, θ4 and rates
     assert built.plant.num_constraints() == 2
-    systems = {s.get_name() for s in diagram.GetSystems()}
+    systems = _system_names(built)
     assert {"drive", "stroke_programme", "grasp_forces"} <= systems
-    ideal = MakeMangoCarryDiagram(entry.load({"drive.kind": "ideal"})).diagram
-    assert "drive" not in {s.get_name() for s in ideal.GetSystems()}
+    ideal = MakeMangoCarryDiagram(entry.load({"drive.kind": "ideal"}))
+    assert "drive" not in _system_names(ideal)
+
+
+def _system_names(built):
+    """The names of the systems in the station, the controllers and the monitors."""
+    parts = (built.station, built.controllers, built.monitors)
+    return {s.get_name() for part in parts for s in part.diagram.GetSystems()}
 
 
 @pytest.mark.parametrize("kind", ["ideal", "pneumatic"])

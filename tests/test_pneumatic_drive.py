@@ -13,6 +13,7 @@ from the plant's step, the step as numerics only, and the Drake behaviour it rel
 
 import numpy as np
 import pytest
+from composed_drive import AddComposedPneumaticDrive
 from numpy.testing import assert_allclose
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
@@ -42,7 +43,9 @@ def _run(composed: bool, duration: float = 0.8):
             "drive.control_period": 0.001,
         }
     )
-    built = MakeMangoCarryDiagram(scenario, composed_drive=composed)
+    built = MakeMangoCarryDiagram(
+        scenario, drive_builder=AddComposedPneumaticDrive if composed else None
+    )
     simulator = Simulator(built.diagram, built.CreateInitialContext())
     simulator.Initialize()
     samples = []
@@ -82,9 +85,9 @@ def _check_the_last_log_against_the_outputs(run, built, root_context):
 def test_merged_drive_reproduces_the_composed_diagram():
     x_composed, run_composed, built_composed = _run(True)
     x_merged, run_merged, built_merged = _run(False)
-    names = {s.get_name() for s in built_composed.diagram.GetSystems()}
+    names = {s.get_name() for s in built_composed.station.diagram.GetSystems()}
     assert {"cylinders", "linkage", "stroke_controller"} <= names
-    assert "cylinders" not in {s.get_name() for s in built_merged.diagram.GetSystems()}
+    assert "cylinders" not in {s.get_name() for s in built_merged.station.diagram.GetSystems()}
     # The robots move (a run where nothing happens would match trivially).
     assert np.abs(x_merged[-1] - x_merged[0]).max() > 1e-3
     assert_allclose(x_merged, x_composed, rtol=0, atol=1e-12)

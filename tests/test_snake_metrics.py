@@ -195,7 +195,7 @@ def test_inverse_dynamics_equals_the_simulated_computed_torque():
     )
     run, built = Simulate(CHAPTER, scenario)
     plan = built.plan
-    tau = inverse_dynamics_torques(built.station.control_plant, plan.q, plan.v, plan.a)
+    tau = inverse_dynamics_torques(built.controllers.control_plant, plan.q, plan.v, plan.a)
     rows = np.searchsorted(plan.times, run.t - 1e-9)
     assert_allclose(plan.times[rows], run.t, atol=1e-12)
     stepped = run.t > 0

@@ -103,7 +103,7 @@ def test_holding_torque_is_sum_of_weights_times_lever_arms(gravity):
     # pose, zero velocity and acceleration) must equal the statics of the weights alone.
     scenario = _scenario(duration=0.1, gravity_direction=gravity)
     built = MakeSnakeTunnelDiagram(scenario)
-    controller = built.station.controller
+    controller = built.controllers.controller
     context = controller.CreateDefaultContext()
     lengths, masses = scenario.arm.lengths(), scenario.arm.masses()
     g = scenario.gravity

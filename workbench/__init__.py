@@ -1,7 +1,9 @@
 """Model-based design workbench for manipulators in constrained spaces (on Drake).
 
-References of the form "eq. (N)", "Table N" and "C#" point to I. A. Orlov's 2013
-dissertation; `docs/` lists the equations, tables and claims the code cites.
+References of the form "eq. (N)", "Table N" and "C#" point to I. A. Orlov's dissertation
+*Motion synthesis of manipulation systems for spaces with complex constraints* (Keldysh
+Institute of Applied Mathematics, Moscow, 2013): its equations, tables and figures by their
+own numbers, and the claims C1–C9 as `workbench.claims` lists them.
 
 The installed distribution holds this one package: the chapters' Diagrams, the studies and
 the model files are its subpackages `workbench.diagrams`, `workbench.studies` and
