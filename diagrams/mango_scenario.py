@@ -19,6 +19,7 @@ from workbench.drake_configs import (
     check_simulator_config,
 )
 from workbench.errors import bad_value
+from workbench.fields import check_fields, quantity
 from workbench.mango_model import mango_plant_config
 from workbench.planning.cooperative import APPENDIX1_START_XY, APPENDIX1_TRAVEL
 from workbench.pneumatic_params import (
@@ -52,28 +53,21 @@ class MangoPathConfig:
     """Body centre (x, y) at the start [m] (Appendix 1: p_x(0) = −0.545, p_y(0) = 0.175)."""
     travel: list[float] = field(default_factory=lambda: [APPENDIX1_TRAVEL] * 2)
     """Displacement (Δx, Δy) [m] (Appendix 1: 0.37 m along each axis)."""
-    duration: float = 5.0
+    duration: float = quantity(5.0, "s", above=0.0, at_most=60.0, noun="time")
     """Time of the move [s] (Appendix 1: the cubic stops at t = 5 s)."""
-    start_time: float = 0.0
+    start_time: float = quantity(0.0, "s", at_least=0.0, at_most=60.0, noun="time")
     """Rest before the move starts [s]."""
-    yaw: float = -45.0
+    yaw: float = quantity(-45.0, "deg", noun="angle")
     """The set orientation of the body frame G about z [deg] (ours: G's x axis normal to the
     path, so the two grasps face the two robots; the text shows it only in Fig. 2.11)."""
-    lift: float = 0.0
+    lift: float = quantity(0.0, "m", at_least=0.0, at_most=0.06, noun="height")
     """Height of the box above the table [m]: 0 = the text's box lying on the work plane
     (sliding on it with friction); > 0 = carried in the air (no contact)."""
 
     def validate(self) -> None:
+        check_fields(self, "path.")
         _finite_list("path.start", self.start, 2, "m")
         _finite_list("path.travel", self.travel, 2, "m")
-        if not (math.isfinite(self.duration) and 0.0 < self.duration <= 60.0):
-            raise bad_value("path.duration", self.duration, "a time in (0, 60] s")
-        if not (math.isfinite(self.start_time) and 0.0 <= self.start_time <= 60.0):
-            raise bad_value("path.start_time", self.start_time, "a time in [0, 60] s")
-        if not math.isfinite(self.yaw):
-            raise bad_value("path.yaw", self.yaw, "a finite angle [deg]")
-        if not (math.isfinite(self.lift) and 0.0 <= self.lift <= 0.06):
-            raise bad_value("path.lift", self.lift, "a height in [0, 0.06] m (the rod's reach)")
 
 
 @dataclass
@@ -100,18 +94,19 @@ class IdealDriveConfig:
     i.e. a drive with no dynamics of its own — the reference the pneumatic drive is judged by.
     Stiff enough to track the plan to ~0.1 mrad (tests/test_grasp_forces.py uses the same)."""
 
-    kp: list[float] = field(default_factory=lambda: [2000.0, 2000.0])
+    kp: list[float] = quantity(
+        unit="N·m/rad", above=0.0, noun="gain", default_factory=lambda: [2000.0, 2000.0]
+    )
     """Stiffness of θ1, θ2 [N·m/rad]."""
-    kd: list[float] = field(default_factory=lambda: [40.0, 40.0])
+    kd: list[float] = quantity(
+        unit="N·m·s/rad", at_least=0.0, noun="gain", default_factory=lambda: [40.0, 40.0]
+    )
     """Damping of θ1, θ2 [N·m·s/rad]."""
 
     def validate(self) -> None:
+        check_fields(self, "drive.ideal.")
         _finite_list("drive.ideal.kp", self.kp, 2, "N·m/rad")
         _finite_list("drive.ideal.kd", self.kd, 2, "N·m·s/rad")
-        if not all(k > 0 for k in self.kp):
-            raise bad_value("drive.ideal.kp", self.kp, "gains > 0 N·m/rad")
-        if not all(k >= 0 for k in self.kd):
-            raise bad_value("drive.ideal.kd", self.kd, "gains ≥ 0 N·m·s/rad")
 
 
 @dataclass
@@ -121,18 +116,15 @@ class ZServoConfig:
     body stays in the work plane. Ours is a position servo, a PD on d3 (SAP's implicit PD)
     with the rod's weight (links 3–4) as feedforward, under both drive kinds."""
 
-    kp: float = 2.0e4
+    kp: float = quantity(2.0e4, "N/m", above=0.0, noun="stiffness")
     """Stiffness [N/m]: the box's half weight (2.9 N) sags a held gripper by 0.15 mm."""
-    kd: float = 400.0
+    kd: float = quantity(400.0, "N·s/m", at_least=0.0, noun="damping")
     """Damping [N·s/m]."""
     gravity_feedforward: bool = True
     """Add the weight of links 3–4 to the d3 actuator (the box's share is left to the PD)."""
 
     def validate(self) -> None:
-        if not (math.isfinite(self.kp) and self.kp > 0):
-            raise bad_value("drive.z.kp", self.kp, "a stiffness > 0 N/m")
-        if not (math.isfinite(self.kd) and self.kd >= 0):
-            raise bad_value("drive.z.kd", self.kd, "a damping ≥ 0 N·s/m")
+        check_fields(self, "drive.z.")
 
 
 @dataclass
@@ -150,24 +142,21 @@ class MangoDriveConfig:
     source is in workbench/pneumatic_params.py. The same drive on every cylinder."""
     stroke_gains: StrokeControllerGains = field(default_factory=StrokeControllerGains)
     """k_p, k_d, k_ff, k_f of the stroke controller (workbench/systems/stroke_controller.py)."""
-    substeps: int = 1
+    substeps: int = quantity(1, at_least=1, at_most=100, integer=True)
     """Flow steps of the chambers per plant step (linearly-implicit Euler each; the strokes
     carried on at their sampled rates within the step, `PneumaticDrive`)."""
-    control_period: float = 0.001
+    control_period: float = quantity(0.001, "s", above=0.0, at_most=0.02, noun="period")
     """[s] The stroke controller's sampling period (1 kHz; its command held in between), a
     whole multiple of time_step/substeps: the controller's own, whatever the plant's step."""
 
     def validate(self) -> None:
+        check_fields(self, "drive.")
         if self.kind not in DRIVE_KINDS:
             raise bad_value("drive.kind", self.kind, f"one of {', '.join(DRIVE_KINDS)}")
         self.ideal.validate()
         self.z.validate()
         self.pneumatic.validate(prefix="drive.pneumatic")
         validate_gains(self.stroke_gains, prefix="drive.stroke_gains")
-        if isinstance(self.substeps, bool) or not (1 <= self.substeps <= 100):
-            raise bad_value("drive.substeps", self.substeps, "an integer in 1..100")
-        if not (math.isfinite(self.control_period) and 0.0 < self.control_period <= 0.02):
-            raise bad_value("drive.control_period", self.control_period, "a period in (0, 0.02] s")
 
 
 @dataclass
@@ -176,9 +165,9 @@ class MangoScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: float | None = None
+    duration: float | None = quantity(None, "s", above=0.0, at_most=120.0, noun="time")
     """Simulated time [s]; None = the move's end plus `settle_time`."""
-    settle_time: float = 0.5
+    settle_time: float = quantity(0.5, "s", at_least=0.0, at_most=60.0, noun="time")
     """Time simulated after the move ends when `duration` is None [s]."""
     plant: MultibodyPlantConfig = field(default_factory=mango_scenario_plant_config)
     """Drake's plant settings. `plant.time_step` is the discrete step of the plant (SAP) and
@@ -196,7 +185,7 @@ class MangoScenario:
     output ports are unsampled, `mango_plant_config`: a log between two steps would solve a
     step from the held state at a later time, forces that no step applies, at the cost of an
     extra solve.)"""
-    gravity: float = 9.81
+    gravity: float = quantity(9.81, "m/s²", at_least=0.0)
     """Gravity along −z [m/s²]."""
     path: MangoPathConfig = field(default_factory=MangoPathConfig)
     robots: list[MangoRobotConfig] = field(default_factory=list)
@@ -204,12 +193,7 @@ class MangoScenario:
     drive: MangoDriveConfig = field(default_factory=MangoDriveConfig)
 
     def validate(self) -> None:
-        if self.duration is not None and not (
-            math.isfinite(self.duration) and 0 < self.duration <= 120.0
-        ):
-            raise bad_value("duration", self.duration, "a time in (0, 120] s (or null)")
-        if not (math.isfinite(self.settle_time) and 0.0 <= self.settle_time <= 60.0):
-            raise bad_value("settle_time", self.settle_time, "a time in [0, 60] s")
+        check_fields(self, "")
         check_plant_config(
             self.plant,
             max_time_step=0.005,
@@ -224,8 +208,6 @@ class MangoScenario:
                 f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s "
                 "(set the two together)",
             )
-        if not math.isfinite(self.gravity) or self.gravity < 0:
-            raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         self.path.validate()
         if len(self.robots) == 1:
             raise bad_value("robots", "1 robot", "at least two (or empty for Appendix 1's two)")

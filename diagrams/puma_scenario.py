@@ -11,6 +11,7 @@ from workbench.drake_configs import (
     check_simulator_config,
 )
 from workbench.errors import bad_value
+from workbench.fields import check_fields, quantity
 from workbench.planning.surface_paths import SurfacePathConfig
 from workbench.systems.drive import DriveConfig
 
@@ -40,19 +41,16 @@ class ToolJointConfig:
     way). Force mode moves it within [0, stroke] under law (14).
     """
 
-    stroke: float = 0.03
+    stroke: float = quantity(0.03, "m", above=0.0, at_most=0.1, noun="travel")
     """Travel from the retracted stop [m]."""
-    preload: float = 30.0
+    preload: float = quantity(30.0, "N", above=0.0, noun="force")
     """Force holding the tool on its stop in position mode [N] (more than its 3.7 N weight)."""
     standoff: float = 0.01
     """Under force control, the extension at which the arm's programme puts the tip on the
     path [m]: room to retract and to extend around it."""
 
     def validate(self) -> None:
-        if not (math.isfinite(self.stroke) and 0 < self.stroke <= 0.1):
-            raise bad_value("tool.stroke", self.stroke, "a travel in (0, 0.1] m")
-        if not (math.isfinite(self.preload) and self.preload > 0):
-            raise bad_value("tool.preload", self.preload, "a finite force > 0 N")
+        check_fields(self, "tool.")
         if not 0 <= self.standoff < self.stroke:
             raise bad_value(
                 "tool.standoff", self.standoff, f"in [0, tool.stroke = {self.stroke}) m"
@@ -73,20 +71,20 @@ class ForceControlConfig:
 
     enabled: bool = False
     """False: pure position control, the tool joint locked for the whole run."""
-    desired_force: float = 20.0
+    desired_force: float = quantity(20.0, "N", above=0.0, noun="force")
     """f_d [N] (1.2.9: 20 N)."""
-    k_pf: float = 2500.0
+    k_pf: float = quantity(2500.0, "1/s²", above=0.0, noun="gain")
     """Force loop gain k_pf [1/s²]; the loop's natural frequency is √k_pf (eq. 13). The text
     found its gains numerically without printing them; see study puma-force-gains."""
-    k_vf: float | None = None
+    k_vf: float | None = quantity(None, "1/s", at_least=0.0, noun="gain")
     """Force loop damping k_vf [1/s]; None = critical damping 2√k_pf."""
-    environment_stiffness: float | None = None
+    environment_stiffness: float | None = quantity(None, "N/m", above=0.0, noun="stiffness")
     """k_p of (14) [N/m]; None = the contact model's c."""
     switch: str = "schedule"
     """When S, S′ switch to force mode: "schedule" or "contact" (first contact)."""
-    switch_time: float = 0.0
+    switch_time: float = quantity(0.0, "s", at_least=0.0, noun="time")
     """Switch time for switch = "schedule" [s]."""
-    contact_threshold: float = 1.0
+    contact_threshold: float = quantity(1.0, "N", above=0.0, noun="force")
     """Normal force that counts as first contact [N]."""
     velocity_sensor: str = "tool"
     """ẋ of (14): "tool" — the tool's own velocity along the normal, what a sensor on the tool
@@ -98,37 +96,16 @@ class ForceControlConfig:
     steady force error of 3.7·k_p/k_pf/m N."""
 
     def validate(self) -> None:
-        if not (math.isfinite(self.desired_force) and self.desired_force > 0):
-            raise bad_value(
-                "force_control.desired_force", self.desired_force, "a finite force > 0 N"
-            )
-        if not (math.isfinite(self.k_pf) and self.k_pf > 0):
-            raise bad_value("force_control.k_pf", self.k_pf, "a gain > 0 1/s²")
-        if self.k_vf is not None and not (math.isfinite(self.k_vf) and self.k_vf >= 0):
-            raise bad_value("force_control.k_vf", self.k_vf, "a gain ≥ 0 1/s (or null)")
-        if self.environment_stiffness is not None and not (
-            math.isfinite(self.environment_stiffness) and self.environment_stiffness > 0
-        ):
-            raise bad_value(
-                "force_control.environment_stiffness",
-                self.environment_stiffness,
-                "a stiffness > 0 N/m (or null for contact.stiffness)",
-            )
+        check_fields(self, "force_control.")
         if self.switch not in SWITCH_MODES:
             raise bad_value(
                 "force_control.switch", self.switch, f"one of {', '.join(SWITCH_MODES)}"
             )
-        if not (math.isfinite(self.switch_time) and self.switch_time >= 0):
-            raise bad_value("force_control.switch_time", self.switch_time, "a finite time ≥ 0 s")
         if self.velocity_sensor not in VELOCITY_SENSORS:
             raise bad_value(
                 "force_control.velocity_sensor",
                 self.velocity_sensor,
                 f"one of {', '.join(VELOCITY_SENSORS)}",
-            )
-        if not (math.isfinite(self.contact_threshold) and self.contact_threshold > 0):
-            raise bad_value(
-                "force_control.contact_threshold", self.contact_threshold, "a force > 0 N"
             )
 
 
@@ -138,16 +115,13 @@ class BreathingConfig:
     the tissue moves as a whole along the outward normal at the path's middle knot, by
     d(t) = amplitude·sin(2π·frequency·t)."""
 
-    amplitude: float = 0.0
+    amplitude: float = quantity(0.0, "m", at_least=0.0, at_most=0.02, noun="amplitude")
     """Amplitude [m]; 0 = the tissue stands still."""
-    frequency: float = 0.25
+    frequency: float = quantity(0.25, "Hz", above=0.0, noun="rate")
     """Breathing rate [Hz] (≈ 15 breaths a minute)."""
 
     def validate(self) -> None:
-        if not 0.0 <= self.amplitude <= 0.02:
-            raise bad_value("breathing.amplitude", self.amplitude, "in [0, 0.02] m")
-        if not (math.isfinite(self.frequency) and self.frequency > 0):
-            raise bad_value("breathing.frequency", self.frequency, "a rate > 0 Hz")
+        check_fields(self, "breathing.")
 
 
 @dataclass
@@ -156,7 +130,7 @@ class PumaScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: float | None = None
+    duration: float | None = quantity(None, "s", above=0.0, noun="time")
     """Simulated time [s]; None = the path's own duration."""
     plant: MultibodyPlantConfig = field(default_factory=puma_plant_config)
     """Drake's plant settings: a discrete step (`plant.time_step` [s], 1 ms by default) solved
@@ -164,7 +138,7 @@ class PumaScenario:
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     """Drake's Simulator settings (`simulator.target_realtime_rate=1` runs at wall-clock pace
     for watching in Meshcat)."""
-    gravity: float = 9.81
+    gravity: float = quantity(9.81, "m/s²", at_least=0.0)
     """Gravity along −z [m/s²]."""
     log_period: float = 0.01
     """Sampling period of the logged signals [s]. Each sample evaluates the Python monitor
@@ -183,10 +157,7 @@ class PumaScenario:
     force_control: ForceControlConfig = field(default_factory=ForceControlConfig)
 
     def validate(self) -> None:
-        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise bad_value(
-                "duration", self.duration, "a finite time > 0 s (or null for the path's)"
-            )
+        check_fields(self, "")
         check_plant_config(
             self.plant,
             max_time_step=0.01,
@@ -199,8 +170,6 @@ class PumaScenario:
             raise bad_value(
                 "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
             )
-        if not math.isfinite(self.gravity) or self.gravity < 0:
-            raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         if len(self.robot_base) != 3 or not all(math.isfinite(v) for v in self.robot_base):
             raise bad_value("robot_base", self.robot_base, "a list [x, y, z] of finite metres")
         self.path.validate()

@@ -12,6 +12,7 @@ from workbench.drake_configs import (
     check_simulator_config,
 )
 from workbench.errors import bad_value
+from workbench.fields import check_fields, quantity
 
 GRAVITY_DIRECTIONS = ("in_plane", "normal")
 
@@ -33,19 +34,19 @@ class SnakeArmConfig:
     """The arm: n links of lengths l_i and masses m_i (chapter 3; 3.3's UM run: 17 × 1 m ×
     1.5 kg; the lab SnakeMan: 7 × 0.1 m × 0.15 kg)."""
 
-    links: int = 7
+    links: int = quantity(7, at_least=1, integer=True)
     """n, the number of links."""
-    link_length: float = 0.1
+    link_length: float = quantity(0.1, "m", above=0.0, noun="length")
     """l_i of every link [m], unless `link_lengths` lists them."""
-    link_mass: float = 0.15
+    link_mass: float = quantity(0.15, "kg", above=0.0, noun="mass")
     """m_i of every link [kg], unless `link_masses` lists them."""
-    link_lengths: list[float] = field(default_factory=list)
+    link_lengths: list[float] = quantity(unit="m", above=0.0, noun="length", default_factory=list)
     """Per-link lengths l_1 … l_n [m]; empty = all `link_length`."""
-    link_masses: list[float] = field(default_factory=list)
+    link_masses: list[float] = quantity(unit="kg", above=0.0, noun="mass", default_factory=list)
     """Per-link masses m_1 … m_n [kg]; empty = all `link_mass`."""
     link_radius: float = 0.008
     """Radius ρ of each link's collision capsule [m] (ours: the text gives no link section)."""
-    carriage_mass: float = 0.5
+    carriage_mass: float = quantity(0.5, "kg", above=0.0, noun="mass")
     """Mass of the planar carriage carrying the base [kg] (ours: see workbench/snake_model.py)."""
 
     def lengths(self) -> np.ndarray:
@@ -55,22 +56,13 @@ class SnakeArmConfig:
         return np.asarray(self.link_masses or [self.link_mass] * self.links, dtype=float)
 
     def validate(self) -> None:
-        if not (isinstance(self.links, int) and self.links >= 1):
-            raise bad_value("arm.links", self.links, "an integer ≥ 1")
+        check_fields(self, "arm.")
         if self.link_lengths and len(self.link_lengths) != self.links:
             raise bad_value(
                 "arm.link_lengths", self.link_lengths, f"{self.links} lengths (arm.links)"
             )
         if self.link_masses and len(self.link_masses) != self.links:
             raise bad_value("arm.link_masses", self.link_masses, f"{self.links} masses (arm.links)")
-        name = "arm.link_lengths" if self.link_lengths else "arm.link_length"
-        for value in self.lengths():
-            if not (math.isfinite(value) and value > 0):
-                raise bad_value(name, float(value), "a length > 0 m")
-        name = "arm.link_masses" if self.link_masses else "arm.link_mass"
-        for value in self.masses():
-            if not (math.isfinite(value) and value > 0):
-                raise bad_value(name, float(value), "a mass > 0 kg")
         shortest = self.lengths().min()
         if not (math.isfinite(self.link_radius) and 0 < self.link_radius < shortest / 2):
             raise bad_value(
@@ -78,8 +70,6 @@ class SnakeArmConfig:
                 self.link_radius,
                 f"a radius in (0, shortest link / 2 = {shortest / 2:.4g}) m",
             )
-        if not (math.isfinite(self.carriage_mass) and self.carriage_mass > 0):
-            raise bad_value("arm.carriage_mass", self.carriage_mass, "a mass > 0 kg")
 
 
 @dataclass
@@ -90,18 +80,15 @@ class SnakeTunnelConfig:
     """A tunnel file: a name in workbench/planning/tunnels/ (appendix2 = Appendix 2's, in m;
     appendix2_x10 = the same ×10, the UM run of 3.3) or a path to a YAML file. Its limits are
     checked against the arm's longest link, not the file's `link_length`."""
-    wall_thickness: float = 0.002
+    wall_thickness: float = quantity(0.002, "m", above=0.0, noun="thickness")
     """Walls' thickness w [m] (Appendix 2's walls are lines; ours: thin fins)."""
-    wall_height: float = 0.05
+    wall_height: float = quantity(0.05, "m", above=0.0, noun="height")
     """Walls' height along the plane's normal [m] (centred on the plane)."""
 
     def validate(self) -> None:
+        check_fields(self, "tunnel.")
         if not self.name:
             raise bad_value("tunnel.name", self.name, "a tunnel file name or path")
-        if not (math.isfinite(self.wall_thickness) and self.wall_thickness > 0):
-            raise bad_value("tunnel.wall_thickness", self.wall_thickness, "a thickness > 0 m")
-        if not (math.isfinite(self.wall_height) and self.wall_height > 0):
-            raise bad_value("tunnel.wall_height", self.wall_height, "a height > 0 m")
 
 
 @dataclass
@@ -112,7 +99,7 @@ class SnakePathConfig:
     """r, the circles' radius about the corners [m], l/2 < r < the narrowest width. Default:
     Appendix 2's r_4 = l/2 + 0.007, the one of its nine (appendix2_radii) whose planned
     centre-line clearance is largest (0.023 m: r_1 passes 0.010 m from the fin tips)."""
-    lead_out: float = 0.05
+    lead_out: float = quantity(0.05, "m", at_least=0.0, noun="length")
     """Straight length after the last arc that the tip runs out onto [m]."""
     fold: bool = True
     """Start from the arm lying straight and folding into the mouth
@@ -120,14 +107,13 @@ class SnakePathConfig:
     it: start with the arm on a straight lead-in of its own length below the mouth."""
 
     def validate(self, longest_link: float) -> None:
+        check_fields(self, "path.")
         if not (math.isfinite(self.radius) and self.radius > longest_link / 2):
             raise bad_value(
                 "path.radius",
                 self.radius,
                 f"must exceed half the longest link, l/2 = {longest_link / 2:.4g} m",
             )
-        if not (math.isfinite(self.lead_out) and self.lead_out >= 0):
-            raise bad_value("path.lead_out", self.lead_out, "a length ≥ 0 m")
 
 
 @dataclass
@@ -136,23 +122,16 @@ class SnakeMotionConfig:
     the lead-in) to s_end (the path's end) along the quintic blend 10u³ − 15u⁴ + 6u⁵
     (workbench.planning.time_laws), peak speed 1.875·(s_end − s_start)/traverse_time."""
 
-    traverse_time: float = 10.0
+    traverse_time: float = quantity(10.0, "s", above=0.0, noun="time")
     """Time of the tip's travel [s] (ours: the text gives no speed)."""
-    hold_time: float = 0.5
+    hold_time: float = quantity(0.5, "s", at_least=0.0, noun="time")
     """Rest at the end before the run stops [s]."""
-    reference_period: float = 0.002
+    reference_period: float = quantity(0.002, "s", above=0.0, at_most=0.05, noun="period")
     """Sampling period of the FTL reference (q, q̇, q̈ from the exact geometry), which a
     cubic Hermite spline interpolates for Drake [s]."""
 
     def validate(self) -> None:
-        if not (math.isfinite(self.traverse_time) and self.traverse_time > 0):
-            raise bad_value("motion.traverse_time", self.traverse_time, "a finite time > 0 s")
-        if not (math.isfinite(self.hold_time) and self.hold_time >= 0):
-            raise bad_value("motion.hold_time", self.hold_time, "a finite time ≥ 0 s")
-        if not (math.isfinite(self.reference_period) and 0 < self.reference_period <= 0.05):
-            raise bad_value(
-                "motion.reference_period", self.reference_period, "a period in (0, 0.05] s"
-            )
+        check_fields(self, "motion.")
 
 
 @dataclass
@@ -171,21 +150,20 @@ class SnakeDriveConfig:
 
     kind: str = "computed_torque"
     """"computed_torque" or "pd"."""
-    natural_frequency: float = 20.0
+    natural_frequency: float = quantity(20.0, "rad/s", above=0.0, noun="rate")
     """ω of the error dynamics [rad/s]: k_p = ω², k_d = 2ζω (per unit inertia)."""
-    damping_ratio: float = 1.0
+    damping_ratio: float = quantity(1.0, above=0.0, noun="ratio")
     """ζ."""
-    torque_limit: float | None = None
+    torque_limit: float | None = quantity(None, "N·m", above=0.0, noun="limit")
     """|τ| limit of the revolute joints' PD drives [N·m] (pd only); None = unlimited. The
     dissertation's bound for the lab arm is 45 kgf·cm = 4.41 N·m."""
-    force_limit: float | None = None
+    force_limit: float | None = quantity(None, "N", above=0.0, noun="limit")
     """|F| limit of the carriage's PD drives [N] (pd only); None = unlimited."""
 
     def validate(self, time_step: float) -> None:
+        check_fields(self, "drive.")
         if self.kind not in DRIVE_KINDS:
             raise bad_value("drive.kind", self.kind, f"one of {', '.join(DRIVE_KINDS)}")
-        if not (math.isfinite(self.natural_frequency) and self.natural_frequency > 0):
-            raise bad_value("drive.natural_frequency", self.natural_frequency, "a rate > 0 rad/s")
         if self.kind == "computed_torque" and self.natural_frequency * time_step > 0.2:
             # The controller acts on the state sampled at each step: explicit in ω·h.
             raise bad_value(
@@ -194,12 +172,6 @@ class SnakeDriveConfig:
                 f"at most 0.2/time_step = {0.2 / time_step:.4g} rad/s for the "
                 "explicit computed-torque loop",
             )
-        if not (math.isfinite(self.damping_ratio) and self.damping_ratio > 0):
-            raise bad_value("drive.damping_ratio", self.damping_ratio, "a ratio > 0")
-        for name in ("torque_limit", "force_limit"):
-            value = getattr(self, name)
-            if value is not None and not (math.isfinite(value) and value > 0):
-                raise bad_value(f"drive.{name}", value, "a limit > 0 (or null for none)")
 
 
 @dataclass
@@ -207,22 +179,15 @@ class SnakeContactConfig:
     """Hydroelastic contact of the compliant links with the rigid walls (there should be
     none: the planner keeps every link clear, 3.2.3)."""
 
-    hydroelastic_modulus: float = 5e6
+    hydroelastic_modulus: float = quantity(5e6, "Pa", above=0.0, noun="modulus")
     """Links' hydroelastic modulus [Pa]."""
-    dissipation: float = 1.0
+    dissipation: float = quantity(1.0, "s/m", at_least=0.0)
     """Hunt–Crossley dissipation [s/m]."""
-    friction: float = 0.3
+    friction: float = quantity(0.3, at_least=0.0, noun="coefficient")
     """Coulomb friction coefficient."""
 
     def validate(self) -> None:
-        if not (math.isfinite(self.hydroelastic_modulus) and self.hydroelastic_modulus > 0):
-            raise bad_value(
-                "contact.hydroelastic_modulus", self.hydroelastic_modulus, "a modulus > 0 Pa"
-            )
-        if not (math.isfinite(self.dissipation) and self.dissipation >= 0):
-            raise bad_value("contact.dissipation", self.dissipation, "a value ≥ 0 s/m")
-        if not (math.isfinite(self.friction) and self.friction >= 0):
-            raise bad_value("contact.friction", self.friction, "a coefficient ≥ 0")
+        check_fields(self, "contact.")
 
 
 @dataclass
@@ -231,7 +196,7 @@ class SnakeScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: float | None = None
+    duration: float | None = quantity(None, "s", above=0.0, noun="time")
     """Simulated time [s]; None = motion.traverse_time + motion.hold_time."""
     plant: MultibodyPlantConfig = field(default_factory=snake_plant_config)
     """Drake's plant settings: a discrete step (`plant.time_step` [s], 1 ms by default) solved
@@ -240,7 +205,7 @@ class SnakeScenario:
     """Drake's Simulator settings."""
     log_period: float = 0.01
     """Sampling period of the logged signals, the clearance query included [s]."""
-    gravity: float = 9.81
+    gravity: float = quantity(9.81, "m/s²", at_least=0.0)
     """|g| [m/s²] (0: no gravity), as in every chapter."""
     gravity_direction: str = "in_plane"
     """Where gravity points: "in_plane" (−y, the tunnel's "down": its mouth is at the bottom)
@@ -255,18 +220,13 @@ class SnakeScenario:
     contact: SnakeContactConfig = field(default_factory=SnakeContactConfig)
 
     def validate(self) -> None:
-        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise bad_value(
-                "duration", self.duration, "a finite time > 0 s (or null for the motion's)"
-            )
+        check_fields(self, "")
         check_plant_config(self.plant, max_time_step=0.01)
         check_simulator_config(self.simulator)
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
             raise bad_value(
                 "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
             )
-        if not (math.isfinite(self.gravity) and self.gravity >= 0):
-            raise bad_value("gravity", self.gravity, "a value ≥ 0 m/s²")
         if self.gravity_direction not in GRAVITY_DIRECTIONS:
             raise bad_value(
                 "gravity_direction",

@@ -139,7 +139,10 @@ def test_default_config_is_the_text_values_and_the_numerical_note():
     [
         (dict(k1=[100.0] * 5), r"drive\.k1 = \[.*\]: a list with one value per joint \(6 joints\)"),
         (dict(b2=[1000.0] * 7), r"drive\.b2 = .*one value per joint \(6 joints\)"),
-        (dict(b1=[4000.0] * 5 + [0.0]), r"drive\.b1\[5\] = 0\.0: must be finite and > 0"),
+        (
+            dict(b1=[4000.0] * 5 + [0.0]),
+            r"drive\.b1\[5\] = 0\.0: a finite torque per volt > 0 N·m/V",
+        ),
         (dict(b2=[1000.0, -1.0] + [1000.0] * 4), r"drive\.b2\[1\] = -1\.0: .*≥ 0 N·m·s/rad"),
         (dict(k1=[100.0] * 3 + [float("nan")] + [90.0] * 2), r"drive\.k1\[3\] = nan: .*≥ 0"),
         (dict(k2=[0.2, 0.17, 0.14, -0.11, 0.08, 0.05]), r"drive\.k2\[3\] = -0\.11: .*V·s/rad"),

@@ -94,7 +94,7 @@ def test_params_load_as_typed_yaml():
 @pytest.mark.parametrize(
     "part, change, message",
     [
-        ("cylinder", {"bore": 0.0}, r"pneumatic\.cylinder\.bore = 0\.0: must be finite and > 0"),
+        ("cylinder", {"bore": 0.0}, r"pneumatic\.cylinder\.bore = 0\.0: a finite diameter > 0 m"),
         ("cylinder", {"bore": -0.03}, r"pneumatic\.cylinder\.bore = -0\.03"),
         (
             "cylinder",
@@ -116,7 +116,11 @@ def test_params_load_as_typed_yaml():
             r".*between 1 .* and k = 1\.4",
         ),
         ("air", {"temperature": 0.0}, r"pneumatic\.air\.temperature = 0\.0"),
-        ("air", {"atmospheric_pressure": "1 bar"}, r"atmospheric_pressure = '1 bar': must be a"),
+        (
+            "air",
+            {"atmospheric_pressure": "1 bar"},
+            r"atmospheric_pressure = '1 bar': a finite absolute pressure > 0 Pa",
+        ),
         ("valve", {"nominal_flow_rate": 0.0}, r"pneumatic\.valve\.nominal_flow_rate = 0\.0"),
         ("valve", {"laminar_pressure_ratio": 0.5}, r"laminar_pressure_ratio = 0\.5: .*critical"),
     ],

@@ -354,12 +354,12 @@ def test_auto_branch_has_the_widest_joint_limit_margin_and_a_named_branch_is_hon
 @pytest.mark.parametrize(
     "changes, message",
     [
-        ({"knots": 1}, r"path\.knots = 1: an integer ≥ 2"),
+        ({"knots": 1}, r"path\.knots = 1: an integer in \[2, 1000\]"),
         ({"depth": -0.001}, r"path\.depth = -0\.001: a depth in \[0, 0\.05\] m"),
         ({"surface": "cube"}, r"path\.surface = 'cube': one of sphere, zsurface"),
         ({"interpolation": "bezier"}, r"path\.interpolation = 'bezier': one of segments, spline"),
-        ({"arc_angle": 3.2}, r"path\.arc_angle = 3\.2: an angle in \(0, π\] rad"),
-        ({"traverse_time": 0.0}, r"path\.traverse_time = 0\.0: a finite value > 0"),
+        ({"arc_angle": 3.2}, r"path\.arc_angle = 3\.2: an angle in \(0, 3\.14159\] rad"),
+        ({"traverse_time": 0.0}, r"path\.traverse_time = 0\.0: a finite time > 0 s"),
     ],
 )
 def test_bad_config_names_parameter_value_and_what_is_allowed(changes, message):

@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass, field
 
 from workbench.errors import bad_value
+from workbench.fields import check_fields, quantity
 
 STANDARD_ATMOSPHERE = 101_325.0  # [Pa]
 
@@ -38,14 +39,21 @@ STANDARD_ATMOSPHERE = 101_325.0  # [Pa]
 class AirParams:
     """The working gas and its process (Richer & Hurmuzlu 2000, Part I, eq. for ṗ)."""
 
-    gas_constant: float = 287.05  # R of dry air [J/(kg·K)]
-    heat_capacity_ratio: float = 1.4  # k = c_p/c_v of air [-]; sets the critical ratio 0.528
-    temperature: float = 293.15  # T of the supply and the chambers [K] (20 °C), held constant
+    # R of dry air [J/(kg·K)]
+    gas_constant: float = quantity(287.05, "J/(kg·K)", above=0.0, noun="gas constant")
+    # k = c_p/c_v of air [-]; sets the critical ratio 0.528
+    heat_capacity_ratio: float = quantity(1.4, above=1.0, at_most=5.0 / 3.0, noun="ratio")
+    # T of the supply and the chambers [K] (20 °C), held constant
+    temperature: float = quantity(293.15, "K", above=0.0, noun="temperature")
     # n of ṗ = (n·R·T/V)·ṁ − (n·p/V)·V̇ [-]: 1 isothermal … k adiabatic. 1.2 is an assumed
     # middle value; Richer & Hurmuzlu bound it between the two.
     polytropic_exponent: float = 1.2
-    atmospheric_pressure: float = STANDARD_ATMOSPHERE  # exhaust and ambient [Pa abs]
-    supply_pressure_gauge: float = 6.0e5  # supply [Pa gauge]; 6 bar, the catalogue reference
+    # Exhaust and ambient [Pa abs]
+    atmospheric_pressure: float = quantity(
+        STANDARD_ATMOSPHERE, "Pa", above=0.0, noun="absolute pressure"
+    )
+    # Supply [Pa gauge]; 6 bar, the catalogue reference
+    supply_pressure_gauge: float = quantity(6.0e5, "Pa", above=0.0, noun="gauge pressure")
 
     @property
     def supply_pressure(self) -> float:
@@ -63,19 +71,25 @@ class AirParams:
 class CylinderParams:
     """Double-acting single-rod cylinder, Festo DSBC-32-150-PPVA-N3 (ISO 15552)."""
 
-    bore: float = 0.032  # piston diameter [m] (catalogue)
+    # Piston diameter [m] (catalogue)
+    bore: float = quantity(0.032, "m", above=0.0, noun="diameter")
     rod_diameter: float = 0.012  # piston rod diameter [m] (catalogue, ISO 15552 for bore 32)
-    stroke: float = 0.150  # [m] (catalogue; the dissertation's 150 mm, 2.1)
+    # Stroke [m] (catalogue; the dissertation's 150 mm, 2.1).
+    stroke: float = quantity(0.150, "m", above=0.0, noun="length")
     # Volume left in a chamber with the piston at its end [m³]: estimate, 3 mm of bore (or
     # annulus) length plus 0.5 m of Ø 4 mm tubing (6.28 cm³).
-    dead_volume_cap: float = 8.7e-6
-    dead_volume_rod: float = 8.4e-6
-    coulomb_friction: float = 20.0  # seal friction at sliding [N] (estimate, see module doc)
-    viscous_friction: float = 40.0  # [N·s/m] (estimate)
+    dead_volume_cap: float = quantity(8.7e-6, "m³", above=0.0, noun="volume")
+    dead_volume_rod: float = quantity(8.4e-6, "m³", above=0.0, noun="volume")
+    # Seal friction at sliding [N] (estimate, see module doc)
+    coulomb_friction: float = quantity(20.0, "N", at_least=0.0, noun="force")
+    # Viscous friction [N·s/m] (estimate).
+    viscous_friction: float = quantity(40.0, "N·s/m", at_least=0.0, noun="coefficient")
     # Velocity scale of the Coulomb smoothing F_c·tanh(v/v_s) [m/s] (see PneumaticCylinder).
-    friction_velocity_scale: float = 0.005
-    end_stop_stiffness: float = 1.0e6  # penalty spring beyond 0 and the stroke [N/m]
-    end_stop_damping: float = 2.0e3  # penalty damping while beyond a stop [N·s/m]
+    friction_velocity_scale: float = quantity(0.005, "m/s", above=0.0, noun="speed")
+    # Penalty spring beyond 0 and the stroke [N/m]
+    end_stop_stiffness: float = quantity(1.0e6, "N/m", at_least=0.0, noun="stiffness")
+    # Penalty damping while beyond a stop [N·s/m]
+    end_stop_damping: float = quantity(2.0e3, "N·s/m", at_least=0.0, noun="damping")
 
     @property
     def cap_area(self) -> float:
@@ -97,12 +111,14 @@ class CylinderParams:
 class ProportionalValveParams:
     """Proportional 5/3 valve, Festo MPYE-5-1/8-HF-010-B, modelled as two ideal orifices."""
 
-    nominal_flow_rate: float = 700.0  # standard nominal flow rate qnN [l/min] (catalogue)
-    nominal_inlet_pressure_gauge: float = 6.0e5  # qnN's inlet pressure [Pa gauge]
+    # Standard nominal flow rate qnN [l/min] (catalogue)
+    nominal_flow_rate: float = quantity(700.0, "l/min", above=0.0, noun="flow rate")
+    # qnN's inlet pressure [Pa gauge]
+    nominal_inlet_pressure_gauge: float = quantity(6.0e5, "Pa", above=0.0, noun="gauge pressure")
     nominal_pressure_drop: float = 1.0e5  # qnN's pressure drop across the valve [Pa]
     # Density of the "standard" litres of qnN [kg/m³]: ISO 8778 reference air (20 °C, 1 bar,
     # 65 % RH). Assumed; DIN 1343 (0 °C, 1.013 bar) would give 1.293 and a 9 % larger area.
-    standard_density: float = 1.185
+    standard_density: float = quantity(1.185, "kg/m³", above=0.0, noun="density")
     # Above this downstream/upstream ratio the flow falls linearly to 0 at ratio 1 instead
     # of as √(1 − r^((k−1)/k)), whose slope is infinite at r = 1 (see orifice_mass_flow).
     laminar_pressure_ratio: float = 0.999
@@ -119,23 +135,26 @@ class StrokeControllerGains:
     `workbench.systems.stroke_controller`).
     """
 
-    k_p: float = 30.0  # valve command per stroke error [1/m]: full opening at 33 mm
-    k_d: float = 2.0  # valve command per stroke-velocity error [s/m]
-    k_ff: float = 0.2  # valve command per reference stroke velocity [s/m] (≈ 1/K_v)
+    # Valve command per stroke error [1/m]: full opening at 33 mm
+    k_p: float = quantity(30.0, "1/m", above=0.0, noun="gain")
+    # Valve command per stroke-velocity error [s/m]
+    k_d: float = quantity(2.0, "s/m", at_least=0.0, noun="gain")
+    # Valve command per reference stroke velocity [s/m] (≈ 1/K_v)
+    k_ff: float = quantity(0.2, "s/m", at_least=0.0, noun="gain")
     # Valve command per newton of measured pneumatic force [1/N]: the acceleration-like
     # feedback that damps the air spring (0 gives the plain PD, which limit-cycles).
-    k_f: float = 2.5e-3
+    k_f: float = quantity(2.5e-3, "1/N", at_least=0.0, noun="gain")
     # Valve command per m·s of integrated stroke error [1/(m·s)]: removes the static error
     # k_f·F_L/k_p an unmodelled load F_L leaves. Off by default: held at rest against a load
     # on a light (20 kg) rod it hunts by ~1–2 mm against the steep smoothed friction; the
     # chapter-2 scenarios, which keep moving, use 100 (box error 3.1 → 1.7 mm).
-    k_i: float = 0.0
+    k_i: float = quantity(0.0, "1/(m·s)", at_least=0.0, noun="gain")
     # |k_i·∫e| ≤ this [-] (anti-windup, with conditional integration at saturation):
     # k_f·40 N, twice the seal friction.
-    integral_limit: float = 0.1
+    integral_limit: float = quantity(0.1, at_least=0.0, at_most=1.0, noun="share")
     # φ: the fraction of the cylinder's own seal friction at q̇* the force loop asks for [-]
     # (0 = none, 1 = the modelled F_c·tanh(q̇*/v_s) + b·q̇*).
-    friction_feedforward: float = 1.0
+    friction_feedforward: float = quantity(1.0, at_least=0.0, at_most=1.5, noun="fraction")
 
 
 @dataclass
@@ -149,64 +168,20 @@ class PneumaticDriveParams:
     def validate(self, prefix: str = "pneumatic") -> None:
         """Raises WorkbenchInputError naming the first bad field, e.g. pneumatic.cylinder.bore."""
         air, cylinder, valve = self.air, self.cylinder, self.valve
-        _positive(f"{prefix}.air.gas_constant", air.gas_constant, "J/(kg·K)")
-        _check(
-            f"{prefix}.air.heat_capacity_ratio",
-            air.heat_capacity_ratio,
-            lambda x: 1.0 < x <= 5.0 / 3.0,
-            "finite, > 1 and ≤ 5/3 (air: 1.4)",
-        )
-        _positive(f"{prefix}.air.temperature", air.temperature, "K")
+        check_fields(air, f"{prefix}.air.")
+        check_fields(cylinder, f"{prefix}.cylinder.")
+        check_fields(valve, f"{prefix}.valve.")
         _check(
             f"{prefix}.air.polytropic_exponent",
             air.polytropic_exponent,
             lambda x: 1.0 <= x <= air.heat_capacity_ratio,
             f"finite and between 1 (isothermal) and k = {air.heat_capacity_ratio} (adiabatic)",
         )
-        _positive(f"{prefix}.air.atmospheric_pressure", air.atmospheric_pressure, "Pa absolute")
-        _positive(
-            f"{prefix}.air.supply_pressure_gauge",
-            air.supply_pressure_gauge,
-            "Pa gauge (above the atmosphere)",
-        )
-        _positive(f"{prefix}.cylinder.bore", cylinder.bore, "m")
         _check(
             f"{prefix}.cylinder.rod_diameter",
             cylinder.rod_diameter,
             lambda x: 0.0 < x < cylinder.bore,
             f"finite, > 0 and < the bore {cylinder.bore} m",
-        )
-        _positive(f"{prefix}.cylinder.stroke", cylinder.stroke, "m")
-        _positive(
-            f"{prefix}.cylinder.dead_volume_cap",
-            cylinder.dead_volume_cap,
-            "m³ (a chamber never has zero volume)",
-        )
-        _positive(
-            f"{prefix}.cylinder.dead_volume_rod",
-            cylinder.dead_volume_rod,
-            "m³ (a chamber never has zero volume)",
-        )
-        for name in (
-            "coulomb_friction",
-            "viscous_friction",
-            "end_stop_stiffness",
-            "end_stop_damping",
-        ):
-            _check(
-                f"{prefix}.cylinder.{name}",
-                getattr(cylinder, name),
-                lambda x: x >= 0.0,
-                "finite and ≥ 0",
-            )
-        _positive(
-            f"{prefix}.cylinder.friction_velocity_scale", cylinder.friction_velocity_scale, "m/s"
-        )
-        _positive(f"{prefix}.valve.nominal_flow_rate", valve.nominal_flow_rate, "l/min")
-        _positive(
-            f"{prefix}.valve.nominal_inlet_pressure_gauge",
-            valve.nominal_inlet_pressure_gauge,
-            "Pa gauge",
         )
         _check(
             f"{prefix}.valve.nominal_pressure_drop",
@@ -214,7 +189,6 @@ class PneumaticDriveParams:
             lambda x: 0.0 < x < valve.nominal_inlet_pressure_gauge + air.atmospheric_pressure,
             "finite, > 0 and below the absolute inlet pressure",
         )
-        _positive(f"{prefix}.valve.standard_density", valve.standard_density, "kg/m³")
         _check(
             f"{prefix}.valve.laminar_pressure_ratio",
             valve.laminar_pressure_ratio,
@@ -226,23 +200,7 @@ class PneumaticDriveParams:
 def validate_gains(gains: StrokeControllerGains, prefix: str = "stroke_controller") -> None:
     """Raises WorkbenchInputError unless k_p > 0 and k_d, k_ff, k_f, k_i, integral_limit ≥ 0,
     friction_feedforward in [0, 1.5], all finite."""
-    _positive(f"{prefix}.k_p", gains.k_p, "1/m")
-    _check(f"{prefix}.k_d", gains.k_d, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
-    _check(f"{prefix}.k_ff", gains.k_ff, lambda x: x >= 0.0, "finite and ≥ 0 s/m")
-    _check(f"{prefix}.k_f", gains.k_f, lambda x: x >= 0.0, "finite and ≥ 0 1/N")
-    _check(f"{prefix}.k_i", gains.k_i, lambda x: x >= 0.0, "finite and ≥ 0 1/(m·s)")
-    _check(
-        f"{prefix}.integral_limit",
-        gains.integral_limit,
-        lambda x: 0.0 <= x <= 1.0,
-        "in [0, 1] (a share of the valve command)",
-    )
-    _check(
-        f"{prefix}.friction_feedforward",
-        gains.friction_feedforward,
-        lambda x: 0.0 <= x <= 1.5,
-        "in [0, 1.5] (a fraction of the modelled seal friction)",
-    )
+    check_fields(gains, f"{prefix}.")
 
 
 def _check(name: str, value, ok, allowed: str) -> None:
@@ -250,10 +208,6 @@ def _check(name: str, value, ok, allowed: str) -> None:
         raise bad_value(name, value, f"must be a number: {allowed}")
     if not (math.isfinite(value) and ok(float(value))):
         raise bad_value(name, value, f"must be {allowed}")
-
-
-def _positive(name: str, value, units: str) -> None:
-    _check(name, value, lambda x: x > 0.0, f"finite and > 0 {units}")
 
 
 __all__ = [

@@ -27,6 +27,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.contact.surfaces import SphereSurface, ZSurface
 from workbench.errors import UnreachablePoseError, WorkbenchInputError, bad_value
+from workbench.fields import check_fields, quantity
 from workbench.kinematics import puma
 from workbench.planning.time_laws import quintic_blend
 
@@ -40,17 +41,17 @@ class SurfacePathConfig:
 
     surface: str = "sphere"
     """Work surface: "sphere" (surface A) or "zsurface" (surface B)."""
-    knots: int = 7
+    knots: int = quantity(7, at_least=2, at_most=1000, integer=True)
     """Number of knot points (≥ 2)."""
-    depth: float = 0.002
+    depth: float = quantity(0.002, "m", at_least=0.0, at_most=0.05, noun="depth")
     """Immersion h of the tool tip below the surface at the knots [m] (1.2.5: 2 mm)."""
     interpolation: str = "segments"
     """How knots are joined: "segments" (straight lines, as in 1.2.9) or "spline" (cubic)."""
-    arc_angle: float = math.pi / 2
+    arc_angle: float = quantity(math.pi / 2, "rad", above=0.0, at_most=math.pi, noun="angle")
     """Sphere: central angle of the arc [rad], centred on the sphere's top."""
-    arc_azimuth: float = math.pi / 2
+    arc_azimuth: float = quantity(math.pi / 2, "rad", noun="angle")
     """Sphere: azimuth of the arc's horizontal diameter u [rad]; 0 = along x, π/2 = along y."""
-    arc_tilt: float = 0.0
+    arc_tilt: float = quantity(0.0, "rad", above=-math.pi / 2, below=math.pi / 2, noun="angle")
     """Sphere: tilt of the arc's plane about that diameter [rad]; 0 = a vertical plane through
     the top, > 0 moves the arc's apex towards u × z (for the default azimuth: along +x, away
     from the arm)."""
@@ -58,17 +59,17 @@ class SurfacePathConfig:
     """zSurface: (x, y) of the section's first knot [m]."""
     section_end: list[float] = field(default_factory=lambda: [0.1, 0.5])
     """zSurface: (x, y) of the section's last knot [m]."""
-    approach_height: float = 0.02
+    approach_height: float = quantity(0.02, "m", at_least=0.0, noun="height")
     """Start of the approach: tip this far above the first knot's surface point [m]."""
-    approach_time: float = 0.5
+    approach_time: float = quantity(0.5, "s", above=0.0, noun="time")
     """Duration of the descent onto the first knot [s]."""
-    dwell_time: float = 0.25
+    dwell_time: float = quantity(0.25, "s", at_least=0.0, noun="time")
     """Pause at the first knot before the traverse [s]."""
-    traverse_time: float = 3.0
+    traverse_time: float = quantity(3.0, "s", above=0.0, noun="time")
     """Duration of the traverse from the first to the last knot [s]."""
-    hold_time: float = 0.5
+    hold_time: float = quantity(0.5, "s", at_least=0.0, noun="time")
     """Pause at the last knot [s]."""
-    sample_period: float = 0.01
+    sample_period: float = quantity(0.01, "s", above=0.0, noun="period")
     """Spacing of the IK samples of the joint programme [s]."""
     ik_branch: str = "auto"
     """IK branch "shoulder,elbow,wrist" (e.g. "right,up,noflip"), or "auto": the branch at the
@@ -76,38 +77,19 @@ class SurfacePathConfig:
     with the widest margin."""
 
     def validate(self) -> None:
+        check_fields(self, "path.")
         if self.surface not in SURFACES:
             raise bad_value("path.surface", self.surface, f"one of {', '.join(SURFACES)}")
         if self.interpolation not in INTERPOLATIONS:
             raise bad_value(
                 "path.interpolation", self.interpolation, f"one of {', '.join(INTERPOLATIONS)}"
             )
-        if self.knots < 2:
-            raise bad_value("path.knots", self.knots, "an integer ≥ 2")
-        if self.knots > 1000:
-            raise bad_value("path.knots", self.knots, "an integer ≤ 1000")
-        if not 0.0 <= self.depth <= 0.05:
-            raise bad_value("path.depth", self.depth, "a depth in [0, 0.05] m")
-        for name in ("approach_height", "dwell_time", "hold_time"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise bad_value(f"path.{name}", value, "a finite value ≥ 0")
-        for name in ("approach_time", "traverse_time", "sample_period"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise bad_value(f"path.{name}", value, "a finite value > 0")
         if self.sample_period > min(self.approach_time, self.traverse_time) / 4:
             raise bad_value(
                 "path.sample_period",
                 self.sample_period,
                 "at most a quarter of path.approach_time and path.traverse_time",
             )
-        if not math.isfinite(self.arc_azimuth):
-            raise bad_value("path.arc_azimuth", self.arc_azimuth, "a finite angle [rad]")
-        if not 0.0 < self.arc_angle <= math.pi:
-            raise bad_value("path.arc_angle", self.arc_angle, "an angle in (0, π] rad")
-        if not abs(self.arc_tilt) < math.pi / 2:
-            raise bad_value("path.arc_tilt", self.arc_tilt, "an angle in (−π/2, π/2) rad")
         for name in ("section_start", "section_end"):
             if len(getattr(self, name)) != 2:
                 raise bad_value(f"path.{name}", getattr(self, name), "a list [x, y] in metres")

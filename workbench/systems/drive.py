@@ -43,7 +43,7 @@ Without it the log would be off by ≈ b1·k1·h·φ̇* (≈ 400 N·m per rad/s 
 """
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -52,6 +52,7 @@ from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import MatrixGain, ZeroOrderHold
 
 from workbench.errors import bad_value
+from workbench.fields import check_fields, quantity
 from workbench.systems.dc_motor import DcMotor
 from workbench.systems.pd_regulator import PdRegulator
 
@@ -65,13 +66,30 @@ class DriveConfig:
     """
 
     # b_i1 = Cm/R, torque per volt [N·m/V]; the text uses 4000 for every joint.
-    b1: list[float] = field(default_factory=lambda: [4000.0] * 6)
+    b1: list[float] = quantity(
+        unit="N·m/V", above=0.0, noun="torque per volt", default_factory=lambda: [4000.0] * 6
+    )
     # b_i2 = Cm·Cω/R, back-EMF damping [N·m·s/rad]; the text uses 1000 for every joint.
-    b2: list[float] = field(default_factory=lambda: [1000.0] * 6)
+    b2: list[float] = quantity(
+        unit="N·m·s/rad",
+        at_least=0.0,
+        noun="back-EMF damping",
+        default_factory=lambda: [1000.0] * 6,
+    )
     # k_i1, PD proportional gain [V/rad]; (100, 100, 100, 90, 90, 90) in 1.2.5.
-    k1: list[float] = field(default_factory=lambda: [100.0, 100.0, 100.0, 90.0, 90.0, 90.0])
+    k1: list[float] = quantity(
+        unit="V/rad",
+        at_least=0.0,
+        noun="proportional gain",
+        default_factory=lambda: [100.0, 100.0, 100.0, 90.0, 90.0, 90.0],
+    )
     # k_i2, PD derivative gain [V·s/rad]; (0.2, 0.17, 0.14, 0.11, 0.08, 0.05) in 1.2.5.
-    k2: list[float] = field(default_factory=lambda: [0.2, 0.17, 0.14, 0.11, 0.08, 0.05])
+    k2: list[float] = quantity(
+        unit="V·s/rad",
+        at_least=0.0,
+        noun="derivative gain",
+        default_factory=lambda: [0.2, 0.17, 0.14, 0.11, 0.08, 0.05],
+    )
 
     @property
     def num_joints(self) -> int:
@@ -80,22 +98,14 @@ class DriveConfig:
     def validate(self, num_joints: int | None = None) -> None:
         """Raises WorkbenchInputError unless every list has `num_joints` entries (default:
         as many as b1) and b1 > 0, b2, k1, k2 ≥ 0, all finite."""
+        check_fields(self, "drive.")
         expected = self.num_joints if num_joints is None else num_joints
-        rules = {
-            "b1": (lambda x: x > 0, "> 0 N·m/V (torque per volt)"),
-            "b2": (lambda x: x >= 0, "≥ 0 N·m·s/rad (back-EMF damping)"),
-            "k1": (lambda x: x >= 0, "≥ 0 V/rad (proportional gain)"),
-            "k2": (lambda x: x >= 0, "≥ 0 V·s/rad (derivative gain)"),
-        }
-        for name, (ok, allowed) in rules.items():
+        for name in ("b1", "b2", "k1", "k2"):
             values = list(getattr(self, name))
             if len(values) != expected:
                 raise bad_value(
                     f"drive.{name}", values, f"a list with one value per joint ({expected} joints)"
                 )
-            for i, value in enumerate(values):
-                if not (np.isfinite(value) and ok(value)):
-                    raise bad_value(f"drive.{name}[{i}]", value, f"must be finite and {allowed}")
 
 
 def plant_pd_gains(config: DriveConfig) -> tuple[np.ndarray, np.ndarray]:
