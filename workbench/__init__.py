@@ -43,6 +43,8 @@ class _CheckoutFinder(importlib.abc.MetaPathFinder):
 
 
 # An installed wheel has the subpackages inside this folder; only a checkout needs the finder.
+# It goes first: the folders beside the `workbench/` actually imported must win over what an
+# editable install of another checkout maps the same names to.
 if not (Path(__file__).parent / "diagrams").is_dir() and (_CHECKOUT / "diagrams").is_dir():
     if not any(isinstance(f, _CheckoutFinder) for f in sys.meta_path):
-        sys.meta_path.append(_CheckoutFinder())
+        sys.meta_path.insert(0, _CheckoutFinder())

@@ -96,6 +96,8 @@ def scenario_to_dict(scenario) -> dict:
 
 
 def _plain_data(value):
+    if hasattr(value, "tolist"):  # numpy arrays (a schema Transform's translation)
+        return value.tolist()
     if _is_struct(type(value)):
         return {name: _plain_data(getattr(value, name)) for name in _fields(type(value))}
     if isinstance(value, (list, tuple)):
