@@ -15,8 +15,10 @@ from workbench.drake_configs import (
     SAP_APPROXIMATIONS,
     MultibodyPlantConfig,
     SimulatorConfig,
+    Transform,
     check_plant_config,
     check_simulator_config,
+    planar_pose_of,
 )
 from workbench.errors import bad_value
 from workbench.fields import check_fields, quantity
@@ -74,15 +76,16 @@ class MangoPathConfig:
 class MangoRobotConfig:
     """One robot: where its base stands and where it grips the body."""
 
-    base: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    """X_SB as (x [m], y [m], yaw [deg]) in {S}, base on the work plane."""
+    base: Transform = field(default_factory=Transform)
+    """X_SB in {S} as Drake's schema Transform, the base on the work plane:
+    `translation: [x, y, 0]` [m], `rotation: !Rpy {deg: [0, 0, yaw]}`."""
     grasp: list[float] = field(default_factory=lambda: [0.05, 0.0, 0.0])
     """The grasp point ^G r_i in the body frame G [m] (G at the box's centre)."""
     elbow: int = 1
     """The sign of (23): +1 the as-built arm (θ2 ≥ 0), −1 its mirror image."""
 
     def validate(self, index: int) -> None:
-        _finite_list(f"robots[{index}].base", self.base, 3, "m, m, deg")
+        planar_pose_of(f"robots[{index}].base", self.base)
         _finite_list(f"robots[{index}].grasp", self.grasp, 3, "m")
         if self.elbow not in (1, -1) or isinstance(self.elbow, bool):
             raise bad_value(f"robots[{index}].elbow", self.elbow, "+1 or −1")

@@ -36,6 +36,7 @@ from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.diagrams.mango_scenario import MangoScenario
+from workbench.drake_configs import planar_pose_of
 from workbench.errors import WorkbenchInputError, bad_value
 from workbench.grasp import AddMangoCarryScene, MangoCarryScene
 from workbench.mango_model import BOX_SIZE
@@ -92,12 +93,7 @@ def _body_path(scenario: MangoScenario) -> BodyPath:
 def _layout(scenario: MangoScenario, body_path: BodyPath):
     if not scenario.robots:
         return appendix1_bases(body_path), appendix1_grasps()
-    bases = [
-        RigidTransform(
-            RotationMatrix.MakeZRotation(np.radians(r.base[2])), [r.base[0], r.base[1], 0.0]
-        )
-        for r in scenario.robots
-    ]
+    bases = [planar_pose_of(f"robots[{i}].base", r.base) for i, r in enumerate(scenario.robots)]
     return bases, [np.asarray(r.grasp, dtype=float) for r in scenario.robots]
 
 

@@ -7,6 +7,7 @@ from workbench.contact.config import ContactConfig
 from workbench.drake_configs import (
     MultibodyPlantConfig,
     SimulatorConfig,
+    Transform,
     check_plant_config,
     check_simulator_config,
 )
@@ -144,8 +145,9 @@ class PumaScenario:
     """Sampling period of the logged signals [s]. Each sample evaluates the Python monitor
     and sensor systems (≈ 0.1 ms), so 100 Hz keeps them near 10 % of a run's cost
     (benchmarks/bench_puma_diagram.py)."""
-    robot_base: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.66])
-    """Position of the arm's base frame 0 (the shoulder, Table 1) in the world [m]. The text
+    robot_base: Transform = field(default_factory=lambda: Transform(translation=[0.0, 0.0, 0.66]))
+    """Pose X_WB of the arm's base frame 0 (the shoulder, Table 1) in the world, as Drake's
+    schema Transform (`translation: [x, y, z]` [m], `rotation: !Rpy {deg: [r, p, y]}`). The text
     places the sphere at (0.4, 0, 0.3) without saying where the arm stands; we put the
     shoulder 0.66 m above the floor (z = 0), the height of a PUMA 560 on its pedestal (our
     assumption), so both surfaces lie below and in front of it."""
@@ -170,8 +172,6 @@ class PumaScenario:
             raise bad_value(
                 "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
             )
-        if len(self.robot_base) != 3 or not all(math.isfinite(v) for v in self.robot_base):
-            raise bad_value("robot_base", self.robot_base, "a list [x, y, z] of finite metres")
         self.path.validate()
         self.contact.validate()
         self.drive.validate()

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import SceneGraph
-from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains, PrismaticJoint, SpatialInertia, UnitInertia
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -31,6 +30,7 @@ from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multipl
 
 from workbench.contact.tissue import AddTissue, AddToolSphereContact
 from workbench.diagrams.puma_scenario import PumaScenario
+from workbench.drake_configs import pose_of
 from workbench.planning.surface_paths import (
     PlanSurfacePath,
     SurfacePathPlan,
@@ -69,7 +69,7 @@ def PlanPumaPath(scenario: PumaScenario) -> SurfacePathPlan:
 def _Plan(scenario: PumaScenario):
     scenario.validate()
     surface = make_surface(scenario.path.surface)
-    X_WB = RigidTransform(np.asarray(scenario.robot_base, dtype=float))
+    X_WB = pose_of(scenario.robot_base)
     # Under force control the programme leaves the tool `standoff` of travel to retract.
     standoff = scenario.tool.standoff if scenario.force_control.enabled else 0.0
     tool = ToolGeometry(TOOL.sphere_center_offset + standoff, TOOL.sphere_radius)

@@ -52,7 +52,7 @@ def test_every_command_has_help(command):
             "contact.model = 'hertz'",
         ),
         (["run", "puma-sphere-position", "--duration", "-1"], "--duration = -1.0"),
-        (["run", "puma-sphere-position", "--set", "robot_base=[3, 0, 0.66]"], "path knot 1 of 9"),
+        (["run", "puma-sphere-position", "--set", "robot_base.translation=[3, 0, 0.66]"], "path knot 1 of 9"),
         (["run", "puma-zsurface-position", "--set", "path.section_end=[0.0, 0.95]"], "y = 0.95"),
         (["run", "puma-zsurface-position", "--set", "contact.model=kelvin_voigt"], "kelvin_voigt"),
         (["diagram", "puma-sphere-position", "--out", "x.png"], "--out = 'x.png'"),
@@ -71,7 +71,7 @@ def test_every_command_has_help(command):
         (["study", "puma-force", "--quick", "--workers", "0"], "--workers = 0"),
         # A knot out of reach inside a study is bad input too, found before any worker runs.
         (
-            ["study", "puma-force", "--quick", "--set", "robot_base=[5, 0, 0.66]"],
+            ["study", "puma-force", "--quick", "--set", "robot_base.translation=[5, 0, 0.66]"],
             "path knot 1 of 7",
         ),
     ],

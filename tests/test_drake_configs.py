@@ -4,9 +4,11 @@ checked before any work with one line naming the key."""
 
 import json
 
+import numpy as np
 import pytest
 
 from workbench.diagrams import get_scenario, scenarios
+from workbench.drake_configs import pose_of
 from workbench.errors import WorkbenchInputError
 from workbench.scenario_io import parse_overrides, scenario_to_dict
 from workbench.simulation import RunDiagram
@@ -108,4 +110,73 @@ def test_set_reaches_the_simulator():
 def test_bad_settings_are_one_line_naming_the_key(name, overrides, message):
     with pytest.raises(WorkbenchInputError, match=message) as error:
         get_scenario(name).load(overrides)
+    assert "\n" not in str(error.value)
+
+
+def test_poses_are_drake_schema_transforms_with_units():
+    puma = get_scenario("puma-sphere-position").load(
+        parse_overrides(["robot_base.translation=[0.05, 0, 0.66]"])
+    )
+    assert puma.robot_base.translation.tolist() == [0.05, 0.0, 0.66]
+    mango = get_scenario("mango-carry-3").load()
+    yaws = [pose_of(r.base).rotation().ToRollPitchYaw().yaw_angle() for r in mango.robots]
+    assert np.degrees(yaws) == pytest.approx([0.0, 180.0, -60.0])
+    assert json.dumps(scenario_to_dict(mango))  # plain data for summary.json
+
+
+@pytest.mark.parametrize(
+    "name, overrides, message",
+    [
+        (
+            "puma-sphere-position",
+            ["robot_base=[0, 0, 0.66]"],
+            r"robot_base = \[0, 0, 0\.66\]: expected a mapping",
+        ),
+        (
+            "puma-sphere-position",
+            ["robot_base.translation=[0, 0]"],
+            r"robot_base\.translation = \[0, 0\]: \[x, y, z\], finite metres",
+        ),
+        (
+            "puma-sphere-position",
+            ["robot_base.translation=[0, .nan, 1]"],
+            r"robot_base\.translation = \[0, nan, 1\]",
+        ),
+        (
+            "puma-sphere-position",
+            ["robot_base.rotation=!Rpy {deg: [0, 0]}"],
+            r"robot_base\.rotation\.deg = \[0, 0\]: \[roll, pitch, yaw\], finite degrees",
+        ),
+        (
+            "puma-sphere-position",
+            ["robot_base.rotation=!Rpy {rad: [0, 0, 1]}"],
+            r"robot_base\.rotation = .*a pose \{translation",
+        ),
+        (
+            "puma-sphere-position",
+            ["robot_base.rotation=!AngleAxis {angle_deg: 10, axis: [0, 0, 0]}"],
+            r"non-zero axis",
+        ),
+        (
+            "puma-sphere-position",
+            ["robot_base.base_frame=link1"],
+            r"robot_base\.base_frame = 'link1': .* in the world frame",
+        ),
+        (
+            "mango-carry",
+            ["robots=[{base: {translation: [0, 0, 0.1]}}, {base: {translation: [1, 1, 0]}}]"],
+            r"robots\[0\]\.base = \[0\.0, 0\.0, 0\.1\]: a pose on the work plane",
+        ),
+        (
+            "mango-carry",
+            [
+                "robots=[{base: {rotation: !Rpy {deg: [10, 0, 0]}}}, {base: {translation: [1, 1, 0]}}]"
+            ],
+            r"robots\[0\]\.base = .*: a pose on the work plane",
+        ),
+    ],
+)
+def test_bad_poses_are_one_line_naming_the_key(name, overrides, message):
+    with pytest.raises(WorkbenchInputError, match=message) as error:
+        get_scenario(name).load(parse_overrides(overrides))
     assert "\n" not in str(error.value)

@@ -68,7 +68,7 @@ def test_arm_starts_on_the_programme_at_rest():
     X_WF = built.plant.EvalBodyPoseInWorld(
         context, built.plant.GetBodyByName("link6")
     ).GetAsMatrix4()
-    assert_allclose(X_WF[:3, 3], X_BF[:3, 3] + np.asarray(scenario.robot_base), atol=1e-12)
+    assert_allclose(X_WF[:3, 3], X_BF[:3, 3] + scenario.robot_base.translation, atol=1e-12)
     assert_allclose(X_WF, built.plan.X_WF[0], atol=1e-9)
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from pydrake.common.schema import Rotation, Transform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
@@ -74,6 +76,31 @@ def check_plant_config(
         )
 
 
+def pose_of(transform: Transform) -> RigidTransform:
+    """The RigidTransform of a scenario's schema Transform (checked at load to be a fixed pose
+    in the world frame: `workbench.scenario_io`)."""
+    return transform.GetDeterministicValue()
+
+
+def planar_pose_of(key: str, transform: Transform) -> RigidTransform:
+    """X of a base standing on the work plane z = 0, turned about z only; raises one line
+    naming `key` otherwise. A yaw given in degrees (!Rpy) is turned exactly as
+    RotationMatrix.MakeZRotation turns it."""
+    X = pose_of(transform)
+    R = X.rotation().matrix()
+    if X.translation()[2] != 0.0 or abs(R[2, 2] - 1.0) > 1e-12:
+        raise bad_value(
+            key,
+            X.translation().tolist(),
+            "a pose on the work plane: translation [x, y, 0] m, rotation !Rpy {deg: [0, 0, yaw]}",
+        )
+    value = transform.rotation.value
+    if isinstance(value, Rotation.Rpy):
+        yaw = math.radians(float(value.deg[2]))
+        return RigidTransform(RotationMatrix.MakeZRotation(yaw), X.translation())
+    return X
+
+
 def check_simulator_config(config: SimulatorConfig, key: str = "simulator") -> None:
     """Raises one line naming `simulator.<field>` if `config` cannot run a scenario.
 
@@ -100,6 +127,9 @@ __all__ = [
     "SAP_APPROXIMATIONS",
     "check_plant_config",
     "check_simulator_config",
+    "planar_pose_of",
+    "pose_of",
+    "Transform",
     "MultibodyPlantConfig",
     "SimulatorConfig",
 ]

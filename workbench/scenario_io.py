@@ -10,11 +10,13 @@ value and what is allowed.
 from __future__ import annotations
 
 import dataclasses
+import math
 import types
 import typing
 from pathlib import Path
 
 import yaml as _pyyaml  # PyYAML ships with drake; used only for its parse errors' type.
+from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 
 from workbench.errors import WorkbenchInputError, bad_value
@@ -216,9 +218,57 @@ def _check_types(schema: type, data: dict, prefix: str) -> None:
         value = data[key]
         if not _value_fits(field_type, value):
             raise bad_value(prefix + key, value, f"expected {_describe(field_type)}")
+        if field_type is Transform:
+            _check_transform(prefix + key, value)
+            continue
         nested = _nested_schema(field_type)
         if nested is not None and isinstance(value, dict):
             _check_types(nested, value, prefix=f"{prefix}{key}.")
+
+
+_ROTATIONS = {"!Rpy": {"deg"}, "!AngleAxis": {"angle_deg", "axis"}, "!Identity": set()}
+_POSE_HELP = (
+    "a pose {translation: [x, y, z] m, rotation: !Rpy {deg: [roll, pitch, yaw]} "
+    "or !AngleAxis {angle_deg: a, axis: [x, y, z]}}"
+)
+
+
+def _check_transform(key: str, value: dict) -> None:
+    """A Drake schema Transform as YAML data, checked so that a bad one is one line naming the
+    key (Drake's own errors name neither the key nor the value)."""
+    for name in value:
+        if name not in ("translation", "rotation"):
+            raise bad_value(f"{key}.{name}", value[name], _POSE_HELP + " in the world frame")
+    if "translation" in value and not _finite_numbers(value["translation"], 3):
+        raise bad_value(f"{key}.translation", value["translation"], "[x, y, z], finite metres")
+    rotation = value.get("rotation", {})
+    if not isinstance(rotation, dict):
+        raise bad_value(f"{key}.rotation", rotation, _POSE_HELP)
+    tag = rotation.get("_tag", "!Identity" if not rotation else None)
+    fields = {k for k in rotation if k != "_tag"}
+    if tag not in _ROTATIONS or fields != _ROTATIONS[tag]:
+        raise bad_value(f"{key}.rotation", rotation, _POSE_HELP)
+    if tag == "!Rpy" and not _finite_numbers(rotation["deg"], 3):
+        raise bad_value(
+            f"{key}.rotation.deg", rotation["deg"], "[roll, pitch, yaw], finite degrees"
+        )
+    if tag == "!AngleAxis" and not (
+        _finite_numbers([rotation["angle_deg"]], 1)
+        and _finite_numbers(rotation["axis"], 3)
+        and any(rotation["axis"])
+    ):
+        raise bad_value(
+            f"{key}.rotation", rotation, "a finite angle_deg and a non-zero axis [x, y, z]"
+        )
+
+
+def _finite_numbers(value, n: int) -> bool:
+    return (
+        isinstance(value, list)
+        and len(value) == n
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        and all(math.isfinite(v) for v in value)
+    )
 
 
 def _set_dotted(schema: type, data: dict, dotted: str, value) -> None:

@@ -14,11 +14,11 @@ path:
   yaw: -45.0
   lift: 0.0
 robots:
-  - base: [0.0, 0.0, 0.0]        # robot 1 at {S} (Appendix 1)
+  - base: {translation: [0.0, 0.0, 0.0]}   # robot 1 at {S} (Appendix 1)
     grasp: [0.05, 0.0, 0.0]
-  - base: [-0.72, 0.72, 180.0]   # robot 1 turned by pi about the path's midpoint
+  - base: {translation: [-0.72, 0.72, 0.0], rotation: !Rpy {deg: [0.0, 0.0, 180.0]}}  # robot 1 turned by pi about the path's midpoint
     grasp: [-0.05, 0.0, 0.0]
-  - base: [-0.4, -0.05, -60.0]   # ours: a third base that reaches the front face all along
+  - base: {translation: [-0.4, -0.05, 0.0], rotation: !Rpy {deg: [0.0, 0.0, -60.0]}}  # ours: a third base that reaches the front face all along
     grasp: [0.0, 0.05, 0.0]
 drive:
   kind: pneumatic
