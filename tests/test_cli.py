@@ -52,7 +52,10 @@ def test_every_command_has_help(command):
             "contact.model = 'hertz'",
         ),
         (["run", "puma-sphere-position", "--duration", "-1"], "--duration = -1.0"),
-        (["run", "puma-sphere-position", "--set", "robot_base.translation=[3, 0, 0.66]"], "path knot 1 of 9"),
+        (
+            ["run", "puma-sphere-position", "--set", "robot_base.translation=[3, 0, 0.66]"],
+            "path knot 1 of 9",
+        ),
         (["run", "puma-zsurface-position", "--set", "path.section_end=[0.0, 0.95]"], "y = 0.95"),
         (["run", "puma-zsurface-position", "--set", "contact.model=kelvin_voigt"], "kelvin_voigt"),
         (["diagram", "puma-sphere-position", "--out", "x.png"], "--out = 'x.png'"),

@@ -330,9 +330,7 @@ def test_a_substep_runs_the_law_on_the_carried_on_sample():
     x1 = cylinders.chamber_update(x, strokes, u0, drive._supply, pressures)
     s1 = [s + v * h for s, v in zip(strokes, rates)]
     reference = [q + desired[n + i] * h for i, q in enumerate(desired[:n])] + desired[n:]
-    u1, z1 = drive._controller.law(
-        reference, s1 + rates, cylinders.pressure_list(x1, s1), drive._gains, z0
-    )
+    u1, z1 = drive.stroke_law.law(reference, s1 + rates, cylinders.pressure_list(x1, s1), z0)
     x2 = cylinders.chamber_update(x1, s1, u1, drive._supply)
     context.SetDiscreteState(drive.EvalUniquePeriodicDiscreteUpdate(context))
     after = context.get_discrete_state(0).get_value()

@@ -20,13 +20,12 @@ against ~1 µs for the four scalar cylinders of two robots.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from workbench.errors import bad_value
 from workbench.kinematics.mango import MOUNTS, RETRACTED
+from workbench.pneumatics.linkage import LinkageGeometry
 
 
 def mango_mounts(num_robots: int = 1) -> np.ndarray:
@@ -66,14 +65,8 @@ class CylinderLinkage(LeafSystem):
 
     def __init__(self, mounts=None):
         super().__init__()
-        mounts = mango_mounts() if mounts is None else np.asarray(mounts, dtype=float)
-        if mounts.ndim != 2 or mounts.shape[1] != 3 or mounts.shape[0] < 1:
-            raise bad_value("mounts", mounts.shape, "an (N, 3) array of rows (k, p, D) [m]")
-        if not np.all(np.isfinite(mounts) & (mounts > 0.0)):
-            raise bad_value("mounts", mounts.tolist(), "finite and > 0 m (k, p, D)")
-        n = mounts.shape[0]
-        self._n = n
-        self._mounts = [tuple(row) for row in mounts.tolist()]
+        self._geometry = LinkageGeometry(mango_mounts() if mounts is None else mounts)
+        n = self._n = self._geometry.num_joints
         self._joint_state = self.DeclareVectorInputPort(name="joint_state", size=2 * n)
         self._cylinder_force = self.DeclareVectorInputPort(name="cylinder_force", size=n)
         self.DeclareVectorOutputPort(
@@ -99,34 +92,28 @@ class CylinderLinkage(LeafSystem):
     def num_joints(self) -> int:
         return self._n
 
-    def _lengths_and_arms(self, theta: list) -> list[tuple[float, float]]:
-        """(h [m], dq/dθ [m/rad]) per joint."""
-        out = []
-        for angle, (k, p, _) in zip(theta, self._mounts):
-            h = math.sqrt(k * k + p * p + 2.0 * k * p * math.cos(angle))
-            out.append((h, -k * p * math.sin(angle) / h))
-        return out
+    @property
+    def geometry(self) -> LinkageGeometry:
+        """The plain maths this system outputs."""
+        return self._geometry
 
     def strokes_and_arms(self, theta: list) -> tuple[list, list]:
-        """(q [m], dq/dθ [m/rad]) per joint at angles `theta` (a list; the outputs' kernel,
-        shared with `workbench.systems.pneumatic_drive.PneumaticDrive`)."""
-        lengths = self._lengths_and_arms(theta)
-        return ([h - m[2] for (h, _), m in zip(lengths, self._mounts)], [arm for _, arm in lengths])
+        """(q [m], dq/dθ [m/rad]) per joint at angles `theta` (a list)."""
+        return self._geometry.strokes_and_arms(theta)
 
     def _CalcStroke(self, context: Context, output: BasicVector) -> None:
         theta = self._joint_state.Eval(context)[: self._n].tolist()
-        lengths = self._lengths_and_arms(theta)
-        output.SetFromVector([h - m[2] for (h, _), m in zip(lengths, self._mounts)])
+        output.SetFromVector(self._geometry.strokes(theta))
 
     def _CalcStrokeVelocity(self, context: Context, output: BasicVector) -> None:
         x = self._joint_state.Eval(context).tolist()
-        arms = self._lengths_and_arms(x[: self._n])
+        arms = self._geometry.lengths_and_arms(x[: self._n])
         output.SetFromVector([arm * v for (_, arm), v in zip(arms, x[self._n :])])
 
     def _CalcJointTorque(self, context: Context, output: BasicVector) -> None:
         theta = self._joint_state.Eval(context)[: self._n].tolist()
         force = self._cylinder_force.Eval(context).tolist()
-        arms = self._lengths_and_arms(theta)
+        arms = self._geometry.lengths_and_arms(theta)
         output.SetFromVector([arm * f for (_, arm), f in zip(arms, force)])
 
 

@@ -7,9 +7,10 @@ and cylinders of N joints, one discrete update per step.
 
 With one flow step per update and the controller at the update's rate it is exactly the
 Diagram of `CylinderLinkage`, `StrokeController` and `PneumaticCylinder` (plus the
-plant-state selector and the actuation adder around them): the arithmetic is theirs
-(`CylinderLinkage.strokes_and_arms`, `StrokeController.law`, `PneumaticCylinder.
-chamber_update` / `piston_forces` / `pressure_list` / `supply_flows`), and the one update
+plant-state selector and the actuation adder around them): the arithmetic is theirs, the
+plain objects of `workbench.pneumatics` they run (`LinkageGeometry.strokes_and_arms`,
+`StrokeLaw.law`, `CylinderBank.chamber_update` / `piston_forces` / `pressure_list` /
+`supply_flows`; this system builds no other system), and the one update
 applies both systems' updates from the same sampled inputs, as the Simulator does for the
 composition (tests/test_pneumatic_drive.py holds the two plant trajectories equal). Beyond
 that it lets the controller keep its own rate under a longer plant step (class docstring,
@@ -42,11 +43,9 @@ from pydrake.systems.framework import (
 
 from workbench.errors import bad_value
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
+from workbench.pneumatics import CylinderBank, LinkageGeometry, StrokeLaw
 from workbench.sampling import whole_steps
 from workbench.systems.contexts import own_context
-from workbench.systems.linkage import CylinderLinkage
-from workbench.systems.pneumatic_cylinder import PneumaticCylinder
-from workbench.systems.stroke_controller import StrokeController
 
 
 class _Sample(NamedTuple):
@@ -135,8 +134,9 @@ class PneumaticDrive(LeafSystem):
         actuation_size, actuation_indices, actuation_offset: the layout of ``actuation``.
 
     Raises:
-        WorkbenchInputError: anything the three component systems reject, a time_step that is
-            not > 0, substeps not an integer ≥ 1, a control_period that is not a positive whole
+        WorkbenchInputError: anything the three separate systems reject (`LinkageGeometry`,
+            `CylinderBank` and `StrokeLaw` check it here), a time_step that is not > 0,
+            substeps not an integer ≥ 1, a control_period that is not a positive whole
             multiple of time_step/substeps, or indices that do not fit their vectors.
     """
 
@@ -157,8 +157,8 @@ class PneumaticDrive(LeafSystem):
         actuation_offset=None,
     ):
         super().__init__()
-        # The component systems own the arithmetic; they are never added to a Diagram.
-        self._linkage = CylinderLinkage(mounts)
+        # The arithmetic: plain objects (workbench.pneumatics), those the separate systems run.
+        self._linkage = LinkageGeometry(mounts)
         n = self._linkage.num_joints
         self._n = n
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
@@ -179,14 +179,12 @@ class PneumaticDrive(LeafSystem):
         self._time_step = float(time_step)
         self._flow_steps_per_control = flow_steps_per_control
         self._control_period = self._flow_steps_per_control * h_flow
-        self._cylinders = PneumaticCylinder(params, n, time_step=h_flow)
+        self._cylinders = CylinderBank(params, n, time_step=h_flow)
         if self._cylinders.num_cylinders != n:
             raise bad_value("params", self._cylinders.num_cylinders, f"one or {n} (one per mount)")
-        self._controller = StrokeController(gains, params, n, time_step=self._control_period)
-        self._gains = self._controller._gains(self._controller.CreateDefaultContext())
-        cylinder_context = self._cylinders.CreateDefaultContext()
-        self._supply = self._cylinders._supply_list(cylinder_context)
-        x0 = self._cylinders._state_list(cylinder_context)
+        self._stroke_law = StrokeLaw(gains, params, n, time_step=self._control_period)
+        self._supply = self._cylinders.supply_pressures()
+        x0 = self._cylinders.initial_state()
         self._num_cylinder_states = len(x0)
 
         state_size = 2 * n if state_size is None else int(state_size)
@@ -208,6 +206,14 @@ class PneumaticDrive(LeafSystem):
             raise bad_value("actuation_offset", offset.tolist(), f"{actuation_size} finite numbers")
         self._offset = offset.tolist()
 
+        self._declare_ports(x0, state_size, actuation_size)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=float(time_step), offset_sec=0.0, update=self._Update
+        )
+
+    def _declare_ports(self, x0: list, state_size: int, actuation_size: int) -> None:
+        """The state, the ports and the sample's cache entry (class docstring)."""
+        n = self._n
         self._state_index = self.DeclareDiscreteState(np.concatenate([x0, np.zeros(2 * n)]))
         self._joint_state = self.DeclareVectorInputPort(name="joint_state", size=state_size)
         self._desired_state = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
@@ -251,9 +257,6 @@ class PneumaticDrive(LeafSystem):
         self.DeclareVectorOutputPort(
             name="signals", size=6 * n, calc=self._CalcSignals, prerequisites_of_calc=now | {state}
         )
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=float(time_step), offset_sec=0.0, update=self._Update
-        )
 
     @property
     def num_joints(self) -> int:
@@ -264,18 +267,25 @@ class PneumaticDrive(LeafSystem):
         return self._control_period
 
     @property
-    def cylinders(self) -> PneumaticCylinder:
-        """The cylinder model whose arithmetic this system runs (not part of any Diagram)."""
+    def cylinders(self) -> CylinderBank:
+        """The cylinder model whose arithmetic this system runs (`workbench.pneumatics`)."""
         return self._cylinders
+
+    @property
+    def stroke_law(self) -> StrokeLaw:
+        """The stroke controller's law this system runs, with its gains."""
+        return self._stroke_law
 
     def SetChamberPressures(self, context: Context, p_cap, p_rod, stroke) -> None:
         """Sets chamber pressures [Pa absolute] holding at `stroke` [m] (each size N or a
-        scalar), as `PneumaticCylinder.SetChamberPressures`, in `context` (own or root)."""
-        own = self._cylinders.CreateDefaultContext()
-        self._cylinders.SetChamberPressures(own, p_cap, p_rod, stroke)
+        scalar), as `PneumaticCylinder.SetChamberPressures`, in `context` (own or root); the
+        cylinders' air use restarts from zero."""
+        charged = self._cylinders.with_chamber_pressures(
+            self._cylinders.initial_state(), p_cap, p_rod, stroke
+        )
         context = own_context(self, context)
         x = context.get_discrete_state(self._state_index).get_value().copy()
-        x[: self._num_cylinder_states] = own.get_discrete_state_vector().CopyToVector()
+        x[: self._num_cylinder_states] = charged
         context.SetDiscreteState(self._state_index, x)
 
     # ------------------------------------------------------------------ evaluation
@@ -302,11 +312,10 @@ class PneumaticDrive(LeafSystem):
     def _law(self, context: Context) -> tuple[list, list]:
         """(u, z_next) of the stroke controller on the sample."""
         sample = self._sample_entry.Eval(context)
-        return self._controller.law(
+        return self._stroke_law.law(
             self._desired_state.Eval(context).tolist(),
             sample.strokes + sample.rates,
             sample.pressures,
-            self._gains,
             sample.z,
         )
 
@@ -340,9 +349,7 @@ class PneumaticDrive(LeafSystem):
                     n:
                 ]
             if self._is_control_instant(first + j):
-                command, z = self._controller.law(
-                    reference, strokes + rates, pressures, self._gains, z
-                )
+                command, z = self._stroke_law.law(reference, strokes + rates, pressures, z)
             x = self._cylinders.chamber_update(x, strokes, command, self._supply, pressures)
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x + z + command)
 

@@ -51,11 +51,13 @@ terms remove it (Richer & Hurmuzlu's Part II and most PVA servos use the same pa
 
 The integral is a discrete state z (size N), z ← z + h·e every `time_step` h (forward Euler:
 the command at step k uses z_k, the error of step k enters z_{k+1}).
+
+The law itself is plain Python, `workbench.pneumatics.StrokeLaw`; this system declares the
+ports, the integral's state and the gains as numeric parameters and calls it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -68,47 +70,9 @@ from pydrake.systems.framework import (
     NumericParameterIndex,
 )
 
-from workbench.errors import bad_value
-from workbench.pneumatic_params import (
-    PneumaticDriveParams,
-    StrokeControllerGains,
-    validate_gains,
-)
+from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
+from workbench.pneumatics import GAIN_NAMES, StrokeLaw, check_stroke_reference
 from workbench.systems.contexts import own_context
-
-_INTEGRAL_ZONE = 0.002
-"""[m] The integrator runs only within this stroke error: a large step is the PD's to make
-(integrating its error would only wind up), a static error k_f·F/k_p (1.7 mm per 20 N) is
-inside it."""
-
-_GAIN_NAMES = ("k_p", "k_d", "k_ff", "k_f", "k_i", "integral_limit", "friction_feedforward")
-
-
-def check_stroke_reference(desired_stroke, stroke_range) -> None:
-    """Raises WorkbenchInputError naming the first reference stroke outside its cylinder's
-    [lo, hi] [m]; `desired_stroke` (..., N), `stroke_range` (N, 2)."""
-    q = np.asarray(desired_stroke, dtype=float)
-    bounds = np.asarray(stroke_range, dtype=float)
-    bad = ~np.isfinite(q) | (q < bounds[:, 0]) | (q > bounds[:, 1])
-    if np.any(bad):
-        index = np.unravel_index(int(np.argmax(bad)), bad.shape)
-        j = index[-1]
-        raise bad_value(
-            f"desired stroke q*[{', '.join(str(int(i)) for i in index)}]",
-            float(q[index]),
-            f"must lie within cylinder {j}'s stroke [{bounds[j, 0]:g}, {bounds[j, 1]:g}] m",
-        )
-
-
-def _as_list(value, kind, n: int | None, name: str) -> list:
-    if isinstance(value, kind):
-        if n is None or isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise bad_value("num_cylinders", n, "an integer ≥ 1")
-        return [value] * n
-    value = list(value)
-    if not value or not all(isinstance(v, kind) for v in value):
-        raise bad_value(name, value, f"one {kind.__name__} or a non-empty sequence of them")
-    return value
 
 
 class StrokeController(LeafSystem):
@@ -161,60 +125,17 @@ class StrokeController(LeafSystem):
         time_step: float = 1e-3,
     ):
         super().__init__()
-        gains = StrokeControllerGains() if gains is None else gains
-        params = PneumaticDriveParams() if params is None else params
-        sizes = [
-            len(list(x))
-            for x in (gains, params)
-            if not isinstance(x, (StrokeControllerGains, PneumaticDriveParams))
-        ]
-        n = sizes[0] if sizes else num_cylinders
-        gains = _as_list(gains, StrokeControllerGains, n, "gains")
-        params = _as_list(params, PneumaticDriveParams, n, "params")
-        if len(gains) != len(params):
-            raise bad_value("gains", len(gains), f"as many as params ({len(params)})")
-        n = len(gains)
-        for i, (g, p) in enumerate(zip(gains, params)):
-            suffix = f"[{i}]" if n > 1 else ""
-            validate_gains(g, prefix=f"stroke_controller{suffix}")
-            p.validate(prefix=f"pneumatic{suffix}")
-        if stroke_range is None:
-            stroke_range = [(0.0, p.cylinder.stroke) for p in params]
-        bounds = np.broadcast_to(np.asarray(stroke_range, dtype=float), (n, 2)).copy()
-        if not (np.all(np.isfinite(bounds)) and np.all(bounds[:, 0] < bounds[:, 1])):
-            raise bad_value(
-                "stroke_range",
-                np.asarray(stroke_range).tolist(),
-                "(lo, hi) [m] with lo < hi, for all or one pair per cylinder",
-            )
-        if not (isinstance(time_step, (int, float)) and math.isfinite(time_step) and time_step > 0):
-            raise bad_value("time_step", time_step, "finite and > 0 s")
+        # The law: constants and arithmetic, plain Python (workbench.pneumatics).
+        law = StrokeLaw(
+            gains, params, num_cylinders, stroke_range=stroke_range, time_step=time_step
+        )
+        n = law.num_cylinders
+        self._law = law
         self._n = n
-        self._h = float(time_step)
-        self._bounds = bounds
-        self._lo, self._hi = bounds[:, 0].tolist(), bounds[:, 1].tolist()
-        # F_p = p1·A1 − p2·A2 − p_atm·A_rod, per cylinder.
-        self._areas = [
-            (
-                p.cylinder.cap_area,
-                p.cylinder.annulus_area,
-                p.air.atmospheric_pressure * p.cylinder.rod_area,
-            )
-            for p in params
-        ]
-        # Seal friction F_c·tanh(v/v_s) + b·v of each cylinder, for the feedforward.
-        self._friction = [
-            (
-                p.cylinder.coulomb_friction,
-                p.cylinder.friction_velocity_scale,
-                p.cylinder.viscous_friction,
-            )
-            for p in params
-        ]
         self._z_index = self.DeclareDiscreteState(n)
         self._gain_index = {
-            name: self.DeclareNumericParameter(BasicVector([getattr(g, name) for g in gains]))
-            for name in _GAIN_NAMES
+            name: self.DeclareNumericParameter(BasicVector(values))
+            for name, values in zip(GAIN_NAMES, law.gains)
         }
         self._desired_state = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
         self._estimated_state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
@@ -235,75 +156,39 @@ class StrokeController(LeafSystem):
             | {self.discrete_state_ticket(DiscreteStateIndex(self._z_index))},
         )
         self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=self._h, offset_sec=0.0, update=self._Update
+            period_sec=law.time_step, offset_sec=0.0, update=self._Update
         )
+
+    @property
+    def stroke_law(self) -> StrokeLaw:
+        """The plain law this system runs (`workbench.pneumatics`), with the gains it was
+        built with (a context's own gains are its numeric parameters)."""
+        return self._law
 
     @property
     def stroke_range(self) -> np.ndarray:
         """(N, 2) [lo, hi] [m]."""
-        return self._bounds.copy()
+        return self._law.stroke_range
 
     def set_gains(self, context: Context, gains: StrokeControllerGains | Sequence) -> None:
         """Sets k_p, k_d, k_ff, k_f in `context` (this system's or a root context with it)."""
-        gains = _as_list(gains, StrokeControllerGains, self._n, "gains")
-        if len(gains) != self._n:
-            raise bad_value("gains", len(gains), f"one StrokeControllerGains or {self._n}")
-        for g in gains:
-            validate_gains(g)
+        values = self._law.gain_lists(gains)
         context = own_context(self, context)
-        for name, index in self._gain_index.items():
-            context.get_mutable_numeric_parameter(index).SetFromVector(
-                [getattr(g, name) for g in gains]
-            )
+        for index, value in zip(self._gain_index.values(), values):
+            context.get_mutable_numeric_parameter(index).SetFromVector(value)
 
     def _gains(self, context: Context) -> list[list[float]]:
         return [
             context.get_numeric_parameter(i).get_value().tolist() for i in self._gain_index.values()
         ]
 
-    def law(self, desired: list, estimated: list, pressures: list, gains: list, z: list):
-        """(u, z_next): the clipped commands and the integrator after one step, as lists
-        (the scalar kernel shared with `PneumaticJointDrive`; arguments as the input ports,
-        `gains` the 7 lists of `_GAIN_NAMES`, `z` the state)."""
-        n, h = self._n, self._h
-        k_p, k_d, k_ff, k_f, k_i, limit, phi = gains
-        command, z_next = [0.0] * n, list(z)
-        for i in range(n):
-            q_star, q_star_dot = desired[i], desired[n + i]
-            if not self._lo[i] <= q_star <= self._hi[i]:  # also catches NaN
-                check_stroke_reference(desired[:n], self._bounds)
-            a1, a2, atm_rod = self._areas[i]
-            force = pressures[i] * a1 - pressures[n + i] * a2 - atm_rod
-            f_c, v_s, b = self._friction[i]
-            force_ff = phi[i] * (f_c * math.tanh(q_star_dot / v_s) + b * q_star_dot)
-            e = q_star - estimated[i]
-            u_i = k_i[i] * z[i]
-            u = (
-                k_p[i] * e
-                + k_d[i] * (q_star_dot - estimated[n + i])
-                + k_ff[i] * q_star_dot
-                - k_f[i] * (force - force_ff)
-                + u_i
-            )
-            command[i] = min(max(u, -1.0), 1.0)
-            # Anti-windup: no integration while saturated the way the error pushes; the
-            # integral's share of the command stays within ±integral_limit.
-            if (
-                k_i[i] > 0.0
-                and abs(e) < _INTEGRAL_ZONE
-                and not ((u > 1.0 and e > 0.0) or (u < -1.0 and e < 0.0))
-            ):
-                bound = limit[i] / k_i[i]
-                z_next[i] = min(max(z[i] + h * e, -bound), bound)
-        return command, z_next
-
     def _evaluate(self, context: Context):
-        return self.law(
+        return self._law.law(
             self._desired_state.Eval(context).tolist(),
             self._estimated_state.Eval(context).tolist(),
             self._chamber_pressures.Eval(context).tolist(),
-            self._gains(context),
             context.get_discrete_state(self._z_index).get_value().tolist(),
+            self._gains(context),
         )
 
     def _CalcValveCommand(self, context: Context, output: BasicVector) -> None:
