@@ -7,6 +7,9 @@ is the folder's listing: adding a scenario is adding a file.
 
 from __future__ import annotations
 
+if not __name__.startswith("workbench."):
+    raise ImportError("import this folder as workbench.diagrams (pyproject.toml maps it there)")
+
 import functools
 import importlib
 from dataclasses import dataclass

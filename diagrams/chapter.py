@@ -2,20 +2,21 @@
 
 Each chapter module (`puma_massage`, `mango_carry`, `snake_tunnel`) defines one `Chapter`
 record, `CHAPTER`; the registry (`workbench.diagrams`) finds a scenario's chapter by the
-`chapter:` key of its YAML file. Everything that runs a scenario — the command line, the
-studies, the benchmarks — goes through `Simulate` and the record's `read_run`, so a new
-chapter is a new module with its record, and a new scenario is a new YAML file.
+`chapter:` key of its YAML file. The command line and the studies run a scenario through
+`Simulate` and the record's `read_run`, so a new chapter is a new module with its record,
+and a new scenario is a new YAML file. A chapter's Diagram is its station, controllers and
+monitors, each a Diagram of its own, plugged together by port name (`ConnectByName`).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import Context, Diagram
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, System
 
 
 class BuiltDiagram(Protocol):
@@ -59,6 +60,29 @@ class Chapter:
     metrics: Callable
 
 
+def ConnectByName(builder: DiagramBuilder, sources: Sequence[System], sink: System) -> None:
+    """Feeds every input port of `sink` from the output port of the same name of the first of
+    `sources` that has one: how a chapter's station, controllers and monitors plug together.
+
+    Raises RuntimeError naming the port when no source has it (a wiring bug, not bad input).
+    """
+    for i in range(sink.num_input_ports()):
+        port = sink.get_input_port(i)
+        source = next((s for s in sources if s.HasOutputPort(port.get_name())), None)
+        if source is None:
+            raise RuntimeError(f"{sink.get_name()}: no output port named {port.get_name()!r}")
+        builder.Connect(source.GetOutputPort(port.get_name()), port)
+
+
+def AddStationAndControllers(builder: DiagramBuilder, station: Diagram, controllers: Diagram):
+    """Adds a station Diagram and its controllers' Diagram, each one's inputs fed by name from
+    the other's outputs (`ConnectByName`)."""
+    builder.AddSystem(station)
+    builder.AddSystem(controllers)
+    ConnectByName(builder, [controllers], station)
+    ConnectByName(builder, [station], controllers)
+
+
 def Simulate(
     chapter: Chapter,
     scenario,
@@ -90,4 +114,4 @@ def Simulate(
     return chapter.read_run(built, simulator.get_context(), wall), built
 
 
-__all__ = ["BuiltDiagram", "Chapter", "Simulate"]
+__all__ = ["AddStationAndControllers", "BuiltDiagram", "Chapter", "ConnectByName", "Simulate"]

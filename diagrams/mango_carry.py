@@ -26,7 +26,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
-from workbench.diagrams.chapter import Chapter
+from workbench.diagrams.chapter import AddStationAndControllers, Chapter, ConnectByName
 from workbench.diagrams.mango_controllers import MakeMangoControllers, MangoControllers
 from workbench.diagrams.mango_monitors import MakeMangoMonitors, MangoMonitors
 from workbench.diagrams.mango_scenario import MangoScenario
@@ -90,11 +90,7 @@ def _AddStationAndControllers(
     of the same name."""
     station = MakeMangoStation(scenario, drive_builder=drive_builder)
     controllers = MakeMangoControllers(scenario, station)
-    builder.AddSystem(station.diagram)
-    builder.AddSystem(controllers.diagram)
-    for i in range(station.diagram.num_input_ports()):
-        name = station.diagram.get_input_port(i).get_name()
-        builder.Connect(controllers.diagram.GetOutputPort(name), station.diagram.get_input_port(i))
+    AddStationAndControllers(builder, station.diagram, controllers.diagram)
     return station, controllers
 
 
@@ -127,9 +123,7 @@ def MakeMangoCarryDiagram(
     station, controllers = _AddStationAndControllers(builder, scenario, drive_builder)
     monitors = MakeMangoMonitors(scenario, station)
     builder.AddSystem(monitors.diagram)
-    for i in range(monitors.diagram.num_input_ports()):
-        name = monitors.diagram.get_input_port(i).get_name()
-        builder.Connect(station.diagram.GetOutputPort(name), monitors.diagram.get_input_port(i))
+    ConnectByName(builder, [station.diagram, controllers.diagram], monitors.diagram)
     for i in range(station.carry.num_robots):
         name = f"{robot_name(i)}.state"
         builder.ExportOutput(station.diagram.GetOutputPort(name), name)

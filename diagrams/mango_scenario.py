@@ -208,7 +208,7 @@ class MangoScenario:
             raise bad_value(
                 "log_period",
                 self.log_period,
-                f"a whole multiple of time_step = {self.time_step:g} s, at most 1 s "
+                f"a whole multiple of plant.time_step = {self.time_step:g} s, at most 1 s "
                 "(set the two together)",
             )
         self.path.validate()
@@ -223,7 +223,7 @@ class MangoScenario:
                 raise bad_value(
                     "drive.control_period",
                     self.drive.control_period,
-                    f"a whole multiple of time_step/drive.substeps = {flow_step:g} s",
+                    f"a whole multiple of plant.time_step/drive.substeps = {flow_step:g} s",
                 )
 
     @property

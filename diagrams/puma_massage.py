@@ -23,7 +23,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
-from workbench.diagrams.chapter import Chapter
+from workbench.diagrams.chapter import AddStationAndControllers, Chapter, ConnectByName
 from workbench.diagrams.puma_controllers import (
     ForceLawFactory,
     MakePumaControllers,
@@ -37,9 +37,6 @@ from workbench.metrics import max_tracking_error, peak_abs, signal_stats
 from workbench.planning.surface_paths import SurfacePathPlan
 from workbench.puma_model import PumaModel
 from workbench.viz.meshcat_tools import AddMeshcatVisualization, MeshcatHandles
-
-CONTROLLER_PORTS = ("puma.desired_state", "puma.feedforward_torque", "tool.force")
-"""The controllers' outputs that act on the station, by the same name on both sides."""
 
 
 @dataclass
@@ -79,13 +76,7 @@ def _AddStationAndControllers(
 ) -> tuple[PumaStation, PumaControllers]:
     station = MakePumaStation(scenario)
     controllers = MakePumaControllers(scenario, station, force_law=force_law)
-    builder.AddSystem(station.diagram)
-    builder.AddSystem(controllers.diagram)
-    for name in CONTROLLER_PORTS:
-        builder.Connect(controllers.diagram.GetOutputPort(name), station.diagram.GetInputPort(name))
-    for i in range(controllers.diagram.num_input_ports()):
-        name = controllers.diagram.get_input_port(i).get_name()
-        builder.Connect(station.diagram.GetOutputPort(name), controllers.diagram.get_input_port(i))
+    AddStationAndControllers(builder, station.diagram, controllers.diagram)
     return station, controllers
 
 
@@ -117,17 +108,7 @@ def MakePumaMassageDiagram(
     station, controllers = _AddStationAndControllers(builder, scenario, force_law)
     monitors = MakePumaMonitors(scenario, station)
     builder.AddSystem(monitors.diagram)
-    sources = {
-        "plant.state": station.diagram.GetOutputPort("plant.state"),
-        "puma.state": station.diagram.GetOutputPort("puma.state"),
-        "plant.contact_results": station.diagram.GetOutputPort("plant.contact_results"),
-        "puma.desired_state": controllers.diagram.GetOutputPort("puma.desired_state"),
-        "programme": controllers.diagram.GetOutputPort("programme"),
-        "tool.force": controllers.diagram.GetOutputPort("tool.force"),
-        "tool.mode": controllers.diagram.GetOutputPort("tool.mode"),
-    }
-    for name, port in sources.items():
-        builder.Connect(port, monitors.diagram.GetInputPort(name))
+    ConnectByName(builder, [station.diagram, controllers.diagram], monitors.diagram)
     builder.ExportOutput(station.diagram.GetOutputPort("puma.state"), "puma.state")
     builder.ExportOutput(monitors.diagram.GetOutputPort("drive_torque"), "puma.drive_torque")
     builder.ExportOutput(monitors.diagram.GetOutputPort("tool.contact_force"), "tool.contact_force")

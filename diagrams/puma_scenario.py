@@ -10,6 +10,7 @@ from workbench.drake_configs import (
     Transform,
     check_plant_config,
     check_simulator_config,
+    pose_of,
 )
 from workbench.errors import bad_value
 from workbench.fields import check_fields, quantity
@@ -160,9 +161,11 @@ class PumaScenario:
 
     def validate(self) -> None:
         check_fields(self, "")
+        pose_of("robot_base", self.robot_base)
         check_plant_config(
             self.plant,
             max_time_step=0.01,
+            approximations=("sap",),
             sampled_ports=True,
             why_ports="the force loop reads the contact force of the step before; unsampled, "
             "the loop is algebraic",
@@ -170,7 +173,9 @@ class PumaScenario:
         check_simulator_config(self.simulator)
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
             raise bad_value(
-                "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
+                "log_period",
+                self.log_period,
+                f"a period in [plant.time_step = {self.time_step}, 1] s",
             )
         self.path.validate()
         self.contact.validate()

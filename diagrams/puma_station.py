@@ -69,7 +69,7 @@ def PlanPumaPath(scenario: PumaScenario) -> SurfacePathPlan:
 def _Plan(scenario: PumaScenario):
     scenario.validate()
     surface = make_surface(scenario.path.surface)
-    X_WB = pose_of(scenario.robot_base)
+    X_WB = pose_of("robot_base", scenario.robot_base)
     # Under force control the programme leaves the tool `standoff` of travel to retract.
     standoff = scenario.tool.standoff if scenario.force_control.enabled else 0.0
     tool = ToolGeometry(TOOL.sphere_center_offset + standoff, TOOL.sphere_radius)

@@ -169,7 +169,7 @@ class SnakeDriveConfig:
             raise bad_value(
                 "drive.natural_frequency",
                 self.natural_frequency,
-                f"at most 0.2/time_step = {0.2 / time_step:.4g} rad/s for the "
+                f"at most 0.2/plant.time_step = {0.2 / time_step:.4g} rad/s for the "
                 "explicit computed-torque loop",
             )
 
@@ -225,7 +225,9 @@ class SnakeScenario:
         check_simulator_config(self.simulator)
         if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
             raise bad_value(
-                "log_period", self.log_period, f"a period in [time_step = {self.time_step}, 1] s"
+                "log_period",
+                self.log_period,
+                f"a period in [plant.time_step = {self.time_step}, 1] s",
             )
         if self.gravity_direction not in GRAVITY_DIRECTIONS:
             raise bad_value(

@@ -26,7 +26,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
 from workbench.clearance import ClearanceMonitor, ContactForceMonitor
-from workbench.diagrams.chapter import Chapter
+from workbench.diagrams.chapter import AddStationAndControllers, Chapter, ConnectByName
 from workbench.diagrams.snake_controllers import MakeSnakeControllers, SnakeControllers
 from workbench.diagrams.snake_monitors import MakeSnakeMonitors, SnakeMonitors
 from workbench.diagrams.snake_plan import PlanSnakePath, SnakePlan
@@ -91,14 +91,7 @@ def _AddStationAndControllers(
     and every controllers' input to the station's output of its name."""
     station = MakeSnakeStation(scenario)
     controllers = MakeSnakeControllers(scenario, station)
-    builder.AddSystem(station.diagram)
-    builder.AddSystem(controllers.diagram)
-    for i in range(station.diagram.num_input_ports()):
-        name = station.diagram.get_input_port(i).get_name()
-        builder.Connect(controllers.diagram.GetOutputPort(name), station.diagram.get_input_port(i))
-    for i in range(controllers.diagram.num_input_ports()):
-        name = controllers.diagram.get_input_port(i).get_name()
-        builder.Connect(station.diagram.GetOutputPort(name), controllers.diagram.get_input_port(i))
+    AddStationAndControllers(builder, station.diagram, controllers.diagram)
     return station, controllers
 
 
@@ -123,19 +116,10 @@ def MakeSnakeTunnelDiagram(
     station, controllers = _AddStationAndControllers(builder, scenario)
     monitors = MakeSnakeMonitors(scenario, station)
     builder.AddSystem(monitors.diagram)
-    sources = {
-        "snake.state": station.diagram.GetOutputPort("snake.state"),
-        "snake.net_actuation": station.diagram.GetOutputPort("snake.net_actuation"),
-        "scene_graph.query": station.diagram.GetOutputPort("scene_graph.query"),
-        "plant.contact_results": station.diagram.GetOutputPort("plant.contact_results"),
-        "reference.state": controllers.diagram.GetOutputPort("reference.state"),
-        "reference.acceleration": controllers.diagram.GetOutputPort("reference.acceleration"),
-    }
-    for name, port in sources.items():
-        builder.Connect(port, monitors.diagram.GetInputPort(name))
+    ConnectByName(builder, [station.diagram, controllers.diagram], monitors.diagram)
     for port, name in [
         (station.diagram.GetOutputPort("snake.state"), "snake.state"),
-        (station.diagram.GetOutputPort("snake.net_actuation"), "snake.actuation"),
+        (station.diagram.GetOutputPort("snake.net_actuation"), "snake.net_actuation"),
         (monitors.diagram.GetOutputPort("snake.clearance"), "snake.clearance"),
         (monitors.diagram.GetOutputPort("snake.max_contact_force"), "snake.max_contact_force"),
     ]:

@@ -4,6 +4,9 @@ Models reference each other as ``package://workbench_models/...``; `package_xml(
 manifest to hand to Drake's `PackageMap`.
 """
 
+if not __name__.startswith("workbench."):
+    raise ImportError("import this folder as workbench.models (pyproject.toml maps it there)")
+
 from pathlib import Path
 
 PACKAGE_NAME = "workbench_models"

@@ -6,6 +6,9 @@ A study runs scenarios and writes CSV, PNG and summary.json into a folder of its
 
 from __future__ import annotations
 
+if not __name__.startswith("workbench."):
+    raise ImportError("import this folder as workbench.studies (pyproject.toml maps it there)")
+
 import functools
 import importlib
 import pkgutil

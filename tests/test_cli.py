@@ -108,7 +108,7 @@ def test_diagram_draws_station_controllers_monitors(capsys, tmp_path, name):
     assert code == 0
     top = out.read_text()
     for block in ("_station", "controllers", "monitors"):
-        assert f">{block}" in top or block in top, block
+        assert block in top, block
     inner = tmp_path / "inner.dot"
     code, _, _ = run_cli(capsys, "diagram", name, "--out", str(inner), "--depth", "2")
     assert code == 0

@@ -31,12 +31,19 @@ def test_every_scenario_has_a_discrete_sap_plant_and_plain_data_settings(name):
 def test_set_reaches_the_built_plant(name):
     entry = get_scenario(name)
     overrides = parse_overrides(
-        ["plant.time_step=0.002", "plant.penetration_allowance=0.002", "log_period=0.01"]
+        [
+            "plant.time_step=0.002",
+            "plant.sap_near_rigid_threshold=0.5",
+            "plant.contact_surface_representation=triangle",
+            "log_period=0.01",
+        ]
     )
     built = entry.build(entry.load(overrides))
     plant = built.plant
     assert plant.time_step() == 0.002
     assert plant.get_contact_model().name == "kHydroelasticWithFallback"
+    assert plant.get_sap_near_rigid_threshold() == 0.5
+    assert plant.get_contact_surface_representation().name == "kTriangle"
 
 
 def test_set_reaches_the_simulator():
@@ -90,6 +97,11 @@ def test_set_reaches_the_simulator():
         ),
         ("snake-tunnel-lab", {"simulator.start_time": 1.0}, r"simulator\.start_time = 1\.0: 0 s"),
         (
+            "puma-sphere-position",
+            {"plant.discrete_contact_approximation": "lagged"},
+            r"plant\.discrete_contact_approximation = 'lagged': one of sap$",
+        ),
+        (
             "mango-carry",
             {"plant.bogus": 1},
             r"'bogus' is not a field of plant; allowed: time_step, use_sampled_output_ports",
@@ -119,9 +131,17 @@ def test_poses_are_drake_schema_transforms_with_units():
     )
     assert puma.robot_base.translation.tolist() == [0.05, 0.0, 0.66]
     mango = get_scenario("mango-carry-3").load()
-    yaws = [pose_of(r.base).rotation().ToRollPitchYaw().yaw_angle() for r in mango.robots]
+    yaws = [pose_of("base", r.base).rotation().ToRollPitchYaw().yaw_angle() for r in mango.robots]
     assert np.degrees(yaws) == pytest.approx([0.0, 180.0, -60.0])
-    assert json.dumps(scenario_to_dict(mango))  # plain data for summary.json
+    data = scenario_to_dict(mango)
+    assert data["robots"][1]["base"] == {
+        "translation": [-0.72, 0.72, 0.0],
+        "rotation": {"_tag": "!Rpy", "deg": [0.0, 0.0, 180.0]},
+    }
+    json.dumps(data)  # plain data for summary.json
+    # ...in the form it is read from: the written-out robots load back as they were.
+    again = get_scenario("mango-carry-3").load({"robots": data["robots"]})
+    assert scenario_to_dict(again) == data
 
 
 @pytest.mark.parametrize(

@@ -150,7 +150,10 @@ def test_three_robots_carry_the_box():
         ({"drive.kind": "hydraulic"}, r"drive\.kind = 'hydraulic'"),
         ({"path.lift": -0.01}, r"path\.lift"),
         ({"robots": [{"base": {"translation": [0, 0, 0]}}]}, r"robots"),
-        ({"log_period": 0.01}, r"log_period = 0\.01: a whole multiple of time_step = 0\.004 s"),
+        (
+            {"log_period": 0.01},
+            r"log_period = 0\.01: a whole multiple of plant\.time_step = 0\.004 s",
+        ),
         ({"log_period": 0.0080001}, r"log_period = 0\.0080001: a whole multiple"),
     ],
 )

@@ -258,7 +258,7 @@ def test_control_period_is_the_controllers_own():
     [
         (
             {"plant.time_step": 0.002, "drive.substeps": 1, "drive.control_period": 0.001},
-            "drive.control_period = 0.001: a whole multiple of time_step/drive.substeps = 0.002",
+            "drive.control_period = 0.001: a whole multiple of plant.time_step/drive.substeps = 0.002",
         ),
         ({"drive.control_period": 0.0}, "drive.control_period"),
         ({"drive.control_period": 0.0015}, "whole multiple"),

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import workbench.diagrams
 from workbench.diagrams import SCENARIO_DIR, ScenarioEntry, get_scenario
 from workbench.diagrams.chapter import Simulate
 from workbench.diagrams.snake_scenario import SnakeScenario
@@ -26,13 +25,13 @@ def _entry(name="snake-tunnel-lab") -> ScenarioEntry:
     return get_scenario(name)
 
 
-def SimulateSnakeTunnel(scenario: SnakeScenario, **kwargs):
+def _simulate(scenario: SnakeScenario, **kwargs):
     return Simulate(CHAPTER, scenario, **kwargs)
 
 
 @pytest.fixture(scope="module")
 def lab_run():
-    return SimulateSnakeTunnel(_scenario())
+    return _simulate(_scenario())
 
 
 def test_lab_run_clears_every_wall_without_contact(lab_run):
@@ -99,8 +98,8 @@ def test_columns_for_timeseries(lab_run):
 
 def test_two_runs_are_identical():
     scenario = _scenario(duration=0.5)
-    first, _ = SimulateSnakeTunnel(scenario)
-    second, _ = SimulateSnakeTunnel(scenario)
+    first, _ = _simulate(scenario)
+    second, _ = _simulate(scenario)
     for name, column in first.columns().items():
         assert np.array_equal(column, second.columns()[name]), name
 
@@ -110,7 +109,7 @@ def test_pd_drive_balances_gravity_by_its_error_and_clamps_at_the_limit():
     # start, each drive's torque must be the static moment of the weights at the arm's actual
     # pose, and the PD law τ = −k_p (q − q*) − k_d (q̇ − q̇*) then fixes the error: q − q* = −τ/k_p.
     scenario = _scenario(duration=1.0, **{"drive.kind": "pd", "drive.natural_frequency": 60.0})
-    run, built = SimulateSnakeTunnel(scenario)
+    run, built = _simulate(scenario)
     assert run.drive == "pd" and run.clearance.min() > 0 and run.max_contact_force == 0.0
     kp = np.array([a.get_controller_gains().p for a in built.snake.actuators])
     kd = np.array([a.get_controller_gains().d for a in built.snake.actuators])
@@ -128,14 +127,14 @@ def test_pd_drive_balances_gravity_by_its_error_and_clamps_at_the_limit():
     assert 0.01 < np.abs(run.tracking_error[settled, 3:]).max() < 0.1
     # With a limit below the 3.6 N·m static moment the base drive saturates exactly at it.
     limited = _scenario(duration=0.3, **{"drive.kind": "pd", "drive.torque_limit": 2.0})
-    run, _ = SimulateSnakeTunnel(limited)
+    run, _ = _simulate(limited)
     assert np.abs(run.torque[:, 2:]).max() <= 2.0 + 1e-9
     assert np.abs(run.torque[:, 3]).max() == pytest.approx(2.0)
 
 
 def test_normal_gravity_loads_psi1_not_phi(lab_run):
     scenario = _scenario(duration=0.2, gravity_direction="normal")
-    run, _ = SimulateSnakeTunnel(scenario)
+    run, _ = _simulate(scenario)
     lab, _ = lab_run
     assert "normal" in run.gravity
     early = (run.t > 0) & (run.t <= 0.05)
@@ -145,10 +144,9 @@ def test_normal_gravity_loads_psi1_not_phi(lab_run):
     assert np.abs(run.torque[early, 3:]).max() < 1e-3
 
 
-def test_cli_run_writes_timeseries(tmp_path, monkeypatch):
+def test_cli_run_writes_timeseries(tmp_path):
     from workbench import cli
 
-    monkeypatch.setattr(workbench.diagrams, "get_scenario", lambda name: _entry(name))
     assert cli.main(["run", "snake-tunnel-lab", "--duration", "0.2", "--out", str(tmp_path)]) == 0
     with open(tmp_path / "timeseries.csv") as f:
         rows = list(csv.DictReader(f))
@@ -160,7 +158,7 @@ def test_cli_run_writes_timeseries(tmp_path, monkeypatch):
 @pytest.mark.slow
 def test_um_scenario_smoke():
     # The 17-link UM run builds, plans and simulates a short piece.
-    run, built = SimulateSnakeTunnel(_scenario("snake-tunnel-um", duration=0.2))
+    run, built = _simulate(_scenario("snake-tunnel-um", duration=0.2))
     assert built.plant.num_positions() == 20
     assert run.clearance.min() > 0 and run.max_contact_force == 0.0
     assert run.tip_error.max() < 1e-3
@@ -170,7 +168,7 @@ def test_meshcat_replay_with_planned_path(tmp_path):
     from workbench.viz.meshcat_tools import StartMeshcat, write_replay
 
     meshcat = StartMeshcat(port=0)
-    run, built = SimulateSnakeTunnel(_scenario(duration=0.1), meshcat=meshcat, record=True)
+    run, built = _simulate(_scenario(duration=0.1), meshcat=meshcat, record=True)
     assert built.meshcat is not None
     size = write_replay(built.meshcat, tmp_path / "snake.html")
     assert size > 1e5 and (tmp_path / "snake.html").exists()

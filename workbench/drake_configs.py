@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from pydrake.common.schema import Rotation, Transform
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -76,17 +77,24 @@ def check_plant_config(
         )
 
 
-def pose_of(transform: Transform) -> RigidTransform:
-    """The RigidTransform of a scenario's schema Transform (checked at load to be a fixed pose
-    in the world frame: `workbench.scenario_io`)."""
-    return transform.GetDeterministicValue()
+def pose_of(key: str, transform: Transform) -> RigidTransform:
+    """The RigidTransform of a scenario's schema Transform; raises one line naming `key` if it
+    is not a fixed pose in the world frame (a random one, or one on another frame)."""
+    if transform.base_frame not in (None, "", "world"):
+        raise bad_value(f"{key}.base_frame", transform.base_frame, "the world frame (omit it)")
+    if not transform.IsDeterministic():
+        raise bad_value(key, "a random pose", "a fixed pose (translation and !Rpy or !AngleAxis)")
+    X = transform.GetDeterministicValue()
+    if not np.all(np.isfinite(X.GetAsMatrix4())):
+        raise bad_value(key, X.translation().tolist(), "a pose of finite numbers")
+    return X
 
 
 def planar_pose_of(key: str, transform: Transform) -> RigidTransform:
     """X of a base standing on the work plane z = 0, turned about z only; raises one line
     naming `key` otherwise. A yaw given in degrees (!Rpy) is turned exactly as
     RotationMatrix.MakeZRotation turns it."""
-    X = pose_of(transform)
+    X = pose_of(key, transform)
     R = X.rotation().matrix()
     if X.translation()[2] != 0.0 or abs(R[2, 2] - 1.0) > 1e-12:
         raise bad_value(

@@ -15,8 +15,9 @@ import types
 import typing
 from pathlib import Path
 
+import numpy as np
 import yaml as _pyyaml  # PyYAML ships with drake; used only for its parse errors' type.
-from pydrake.common.schema import Transform
+from pydrake.common.schema import Rotation, Transform
 from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 
 from workbench.errors import WorkbenchInputError, bad_value
@@ -80,9 +81,9 @@ def load_scenario(schema: type, filename: Path | str, overrides: dict[str, objec
     data = read_mapping(filename)
     for key in HEADER_KEYS:
         data.pop(key, None)
-    _check_keys(schema, data, prefix="")
     for key, value in (overrides or {}).items():
         _set_dotted(schema, data, key, _plain(value))
+    _check_keys(schema, data, prefix="")  # the file's keys and those inside override values
     _check_types(schema, data, prefix="")
     scenario = _load_typed(schema, data)
     validate = getattr(scenario, "validate", None)
@@ -100,6 +101,8 @@ def scenario_to_dict(scenario) -> dict:
 def _plain_data(value):
     if hasattr(value, "tolist"):  # numpy arrays (a schema Transform's translation)
         return value.tolist()
+    if isinstance(value, Transform):
+        return _transform_data(value)
     if _is_struct(type(value)):
         return {name: _plain_data(getattr(value, name)) for name in _fields(type(value))}
     if isinstance(value, (list, tuple)):
@@ -107,6 +110,22 @@ def _plain_data(value):
     if isinstance(value, dict):
         return {k: _plain_data(v) for k, v in value.items()}
     return value
+
+
+def _transform_data(X: Transform) -> dict:
+    """A schema Transform in the YAML data form it is read from (a rotation keeps its tag), so
+    a written-out scenario loads back."""
+    data = {"translation": np.asarray(X.translation).tolist()}
+    rotation = X.rotation.value
+    if isinstance(rotation, Rotation.Rpy):
+        data["rotation"] = {"_tag": "!Rpy", "deg": np.asarray(rotation.deg).tolist()}
+    elif isinstance(rotation, Rotation.AngleAxis):
+        data["rotation"] = {
+            "_tag": "!AngleAxis",
+            "angle_deg": float(rotation.angle_deg),
+            "axis": np.asarray(rotation.axis).tolist(),
+        }
+    return data
 
 
 def _is_struct(t) -> bool:
@@ -132,6 +151,8 @@ def _nested_schema(field_type) -> type | None:
     """The dataclass type of a field, if it is one (also through Optional)."""
     if _is_struct(field_type):
         return field_type
+    if typing.get_origin(field_type) is list:
+        return None
     args = [a for a in typing.get_args(field_type) if a is not type(None)]
     if len(args) == 1 and _is_struct(args[0]):
         return args[0]
@@ -148,6 +169,23 @@ def _check_keys(schema: type, data: dict, prefix: str) -> None:
         nested = _nested_schema(fields[key])
         if nested is not None and isinstance(value, dict):
             _check_keys(nested, value, prefix=f"{prefix}{key}.")
+        for i, item in _struct_items(fields[key], value):
+            _check_keys(_item_schema(fields[key]), item, prefix=f"{prefix}{key}[{i}].")
+
+
+def _item_schema(field_type) -> type | None:
+    """The item type of a list-of-mappings field (`robots: list[MangoRobotConfig]`)."""
+    if typing.get_origin(field_type) is list:
+        (item,) = typing.get_args(field_type) or (object,)
+        return item if _is_struct(item) else None
+    return None
+
+
+def _struct_items(field_type, value):
+    """(index, item) of a list-of-mappings field's mapping items, for checking each."""
+    if _item_schema(field_type) is None or not isinstance(value, list):
+        return []
+    return [(i, item) for i, item in enumerate(value) if isinstance(item, dict)]
 
 
 _TYPE_WORDS = {float: "a number", int: "an integer", str: "a string", bool: "true or false"}
@@ -224,6 +262,8 @@ def _check_types(schema: type, data: dict, prefix: str) -> None:
         nested = _nested_schema(field_type)
         if nested is not None and isinstance(value, dict):
             _check_types(nested, value, prefix=f"{prefix}{key}.")
+        for i, item in _struct_items(field_type, value):
+            _check_types(_item_schema(field_type), item, prefix=f"{prefix}{key}[{i}].")
 
 
 _ROTATIONS = {"!Rpy": {"deg"}, "!AngleAxis": {"angle_deg", "axis"}, "!Identity": set()}

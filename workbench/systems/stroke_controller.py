@@ -171,7 +171,8 @@ class StrokeController(LeafSystem):
         return self._law.stroke_range
 
     def set_gains(self, context: Context, gains: StrokeControllerGains | Sequence) -> None:
-        """Sets k_p, k_d, k_ff, k_f in `context` (this system's or a root context with it)."""
+        """Sets the seven gains of `StrokeControllerGains` in `context` (this system's or a root
+        context with it)."""
         values = self._law.gain_lists(gains)
         context = own_context(self, context)
         for index, value in zip(self._gain_index.values(), values):
