@@ -23,17 +23,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from workbench import mango_workspace as ws  # noqa: E402
-from workbench.claims import ClaimResult  # noqa: E402
-from workbench.errors import bad_value  # noqa: E402
-from workbench.kinematics import mango  # noqa: E402
-from workbench.outputs import atomic_directory, provenance, write_csv, write_json  # noqa: E402
+from workbench import mango_workspace as ws
+from workbench.claims import ClaimResult
+from workbench.errors import bad_value
+from workbench.kinematics import mango
+from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.studies.study import Study
 
 NAME = "mango-workspace"
@@ -75,6 +71,8 @@ def run(
     dask: str | None = None,
 ) -> dict:
     """Computes every metric, then writes the study folder `out_dir` whole (or not at all)."""
+    from workbench.studies.mango_workspace_plots import plot_base_frame, plot_square
+
     del progress, executor, workers, dask
     settings = _settings(quick, overrides)
     placements = ws.square_placements()
@@ -111,8 +109,8 @@ def run(
     }
     with atomic_directory(out_dir) as tmp:
         write_csv(tmp / "grid.csv", _grid_columns(x, y, headline))
-        _plot_square(tmp / "workspace_square.png", square, settings, x, y, headline)
-        _plot_base_frame(tmp / "workspace_base_frame.png", placements, summary)
+        plot_square(tmp / "workspace_square.png", square, settings, x, y, headline)
+        plot_base_frame(tmp / "workspace_base_frame.png", placements, summary)
         write_json(tmp / "summary.json", summary)
     return summary
 
@@ -250,98 +248,6 @@ def _grid_columns(x, y, headline) -> dict:
         columns[f"q2_mm_{tag}"] = 1e3 * need["q"][..., 1].ravel()
         columns[f"covered_{tag}"] = headline[e]["covered"].ravel().astype(float)
     return columns
-
-
-def _plot_square(path: Path, square, settings, x, y, headline) -> None:
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), sharey=True)
-    t = np.linspace(0.0, 5.0, 101)
-    route = ws.appendix1_path(t)
-    for ax, e in zip(axes, ELBOWS):
-        limits = mango.joint_limits(e)
-        need = ws.joint_requirements(x, y, e)
-        theta = need["theta"]
-        margin = np.minimum(theta - limits[:, 0], limits[:, 1] - theta).min(axis=-1)
-        margin = np.degrees(margin)
-        span = max(np.nanmax(np.abs(margin)), 1e-9)
-        mesh = ax.pcolormesh(x, y, margin, cmap="RdBu", vmin=-span, vmax=span, shading="auto")
-        fig.colorbar(mesh, ax=ax, label="least joint margin [deg] (< 0: out of range)")
-        for j, style in ((0, "-"), (1, "--")):
-            for end in range(2):
-                level = np.degrees(limits[j, end])
-                values = np.degrees(theta[..., j])
-                if np.nanmin(values) < level < np.nanmax(values):
-                    cs = ax.contour(x, y, values, levels=[level], colors="k", linestyles=style)
-                    ax.clabel(cs, fmt=f"θ{j + 1} = {level:.2f}°", fontsize=7)
-        ax.contour(
-            x, y, headline[e]["covered"].astype(float), levels=[0.5], colors="gold", linewidths=2.0
-        )
-        ax.plot(route[:, 0], route[:, 1], "m-", lw=1.5, label="Appendix 1 path")
-        ax.plot(*square.corners().T, "k-", lw=0.8)
-        c = headline[e]
-        ax.set_title(
-            f"elbow {e:+d}, θ ranges {np.round(c['limits_deg'], 2).tolist()}°\n"
-            f"covered {c['covered_fraction']:.2%} of {c['points']} points",
-            fontsize=9,
-        )
-        ax.set_xlabel("x0 [m]")
-        ax.set_aspect("equal")
-        ax.legend(fontsize=8, loc="lower right")
-    axes[0].set_ylabel("y0 [m]")
-    fig.suptitle(
-        f"ManGo over the square {settings['placement']} "
-        f"({settings['grid_points']}² grid); gold: covered region boundary"
-    )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def _plot_base_frame(path: Path, placements, summary) -> None:
-    fig, ax = plt.subplots(figsize=(7.5, 7.5))
-    g = np.linspace(-mango.REACH_MAX, mango.REACH_MAX, 401)
-    x, y = np.meshgrid(g, g)
-    colours = {+1: "tab:blue", -1: "tab:orange"}
-    for e in ELBOWS:
-        ok = ws.coverage(x, y, e)["covered"].astype(float)
-        ax.contourf(x, y, ok, levels=[0.5, 1.5], colors=[colours[e]], alpha=0.25)
-        ax.contour(x, y, ok, levels=[0.5], colors=[colours[e]], linewidths=1.0)
-        ax.plot(
-            [],
-            [],
-            color=colours[e],
-            lw=6,
-            alpha=0.4,
-            label=f"elbow {e:+d}: θ in {np.round(np.degrees(mango.joint_limits(e)), 1).tolist()}°",
-        )
-    ax.add_patch(plt.Circle((0, 0), mango.REACH_MAX, fill=False, ls=":", color="k"))
-    for name, square in placements.items():
-        if name.startswith("outside"):
-            ax.plot(*square.corners().T, "k-", lw=1.0)
-            ax.text(np.mean(square.x), np.mean(square.y), name, ha="center", fontsize=8)
-    turned = summary["headline"].get("turned_to_fit")
-    if turned is not None:
-        psi = np.radians(turned["psi_deg"])
-        corners = placements[summary["headline"]["placement"]].corners()
-        rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
-        ax.plot(
-            *(corners @ rot.T).T,
-            "g--",
-            lw=1.2,
-            label=f"{summary['headline']['placement']} turned ψ = {turned['psi_deg']:.2f}°",
-        )
-    ax.plot(0, 0, "k+", ms=10)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x0 [m]")
-    ax.set_ylabel("y0 [m]")
-    ax.set_title(
-        "Points the as-built arm (+1) and its mirror image (−1) reach\n"
-        "within the strokes' joint ranges, and the candidate squares",
-        fontsize=10,
-    )
-    ax.legend(fontsize=8, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _where(result: dict, joint: int) -> str:

@@ -228,6 +228,7 @@ def run(
 ) -> dict:
     from workbench.diagrams import get_scenario
     from workbench.scenario_io import scenario_to_dict
+    from workbench.studies.puma_force_gains_plots import plots
 
     settings = {**STEP, **(overrides or {})}
     scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
@@ -277,7 +278,7 @@ def run(
             },
             "provenance": provenance(),
         }
-        _plots(tmp, records, by_id, groups, scenario)
+        plots(tmp, records, by_id, groups, scenario)
         write_json(tmp / "summary.json", summary)
     return summary
 
@@ -300,129 +301,6 @@ def fastest_non_oscillating(rows: list[dict], limit: float = OVERSHOOT_LIMIT) ->
         "zeta_no_overshoot": best_strict["zeta"] if best_strict else None,
         "t_s_no_overshoot": best_strict["t_s"] if best_strict else None,
     }
-
-
-def _plots(folder: Path, records: dict, rows: dict, groups: dict, scenario) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    f_d = scenario.force_control.desired_force
-    sweep = sorted(groups["kpf_sweep"], key=lambda i: rows[i]["k_pf"])
-    colors = plt.cm.viridis(np.linspace(0, 0.9, len(sweep)))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for c, i in zip(colors, sweep):
-        s, r = records[i].series, rows[i]
-        label = f"k_pf = {r['k_pf']:g} 1/s²"
-        after = s["t"] >= 0
-        axes[0].plot(s["t"][after][1:], s["f_normal"][after][1:], color=c, label=label)
-        w = math.sqrt(r["k_pf"])
-        y = (s["f_normal"][after] - r["f_start_N"]) / (f_d - r["f_start_N"])
-        axes[1].plot(w * s["t"][after], y, color=c, label=label)
-    x = np.linspace(0, 15, 600)
-    axes[1].plot(x, 1 - (1 + x) * np.exp(-x), "k--", lw=2, label="(13), ζ = 1")
-    axes[0].axhline(f_d, color="k", ls=":", label=f"f_d = {f_d:g} N")
-    axes[0].set_xscale("log")
-    axes[0].set_xlabel("t − t_switch [s] (log)")
-    axes[0].set_ylabel("F_n [N]")
-    axes[1].set_xlabel("√k_pf · (t − t_switch) [-]")
-    axes[1].set_ylabel("(F_n − F_0)/(f_d − F_0)")
-    axes[1].set_xlim(0, 15)
-    k_v, k_p = scenario.contact.damping, scenario.contact.stiffness
-    fig.suptitle(
-        f"Force step {rows[sweep[0]]['f_start_N']:.2f} → {f_d:g} N, k_vf = 2√k_pf, "
-        f"Kelvin–Voigt k_p = {k_p:g} N/m, k_v = {k_v:g} N·s/m, h = "
-        f"{scenario.time_step * 1e3:g} ms (cf. Fig. 1.20)",
-        fontsize=10,
-    )
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(folder / "force_responses.png", dpi=110)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(8, 5))
-    k = np.array([rows[i]["k_pf"] for i in sweep])
-    kk = np.geomspace(k.min(), k.max(), 100)
-    ax.loglog(kk, [critical_settling_time(v) for v in kk], "k-", label="(13), ζ = 1: 5.83/√k_pf")
-    ax.loglog(k, [rows[i]["t_s_zeff"] for i in sweep], "C1--", label="2nd order at ζ_eff")
-    ax.loglog(k, [rows[i]["t_s_discrete"] for i in sweep], "C2:", label="1-DOF discrete model")
-    ax.loglog(
-        k,
-        [rows[i]["t_s"] for i in sweep],
-        "C0o",
-        label=f"PUMA, k_v = {scenario.contact.damping:g} N·s/m",
-    )
-    bare = sorted(groups["undamped_tissue"], key=lambda i: rows[i]["k_pf"])
-    if bare:
-        ax.loglog(
-            [rows[i]["k_pf"] for i in bare],
-            [rows[i]["t_s"] for i in bare],
-            "C3s",
-            mfc="none",
-            label=f"PUMA, k_v = {rows[bare[0]]['tissue_damping']:g}",
-        )
-        ax.loglog(
-            [rows[i]["k_pf"] for i in bare],
-            [rows[i]["t_s_zeff"] for i in bare],
-            "C3--",
-            lw=0.8,
-            label=f"2nd order at ζ_eff, k_v = {rows[bare[0]]['tissue_damping']:g}",
-        )
-    ax.set_xlabel("k_pf [1/s²]")
-    ax.set_ylabel("2 % settling time [s]")
-    ax.set_title("Settling time of the force step, k_vf = 2√k_pf", fontsize=10)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(folder / "settling_vs_kpf.png", dpi=110)
-    plt.close(fig)
-
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    constants = loop_constants(scenario)
-    fine = np.linspace(0.05, 3.0, 60)
-    for n, (key, ids) in enumerate(groups["zeta_sweeps"].items()):
-        ids = sorted(ids, key=lambda i: rows[i]["zeta"])
-        c, k_pf, f_start = f"C{n}", float(key), rows[ids[0]]["f_start_N"]
-        curves = [
-            predictions(k_pf, z * 2 * math.sqrt(k_pf), constants, f_start, f_d, RECORD_MAX)
-            for z in fine
-        ]
-        for ax, metric, scale in ((axes[0], "overshoot", 100.0), (axes[1], "t_s", 1.0)):
-            ax.plot(
-                [rows[i]["zeta"] for i in ids],
-                [rows[i][metric] * scale for i in ids],
-                c + "o",
-                label=f"PUMA, k_pf = {key}",
-            )
-            for form, style, what in (
-                ("discrete", "-", "1-DOF discrete model"),
-                ("zeff", "--", "2nd order at ζ_eff"),
-                ("nominal", ":", "(13) at nominal ζ"),
-            ):
-                ax.plot(
-                    fine,
-                    [p[f"{metric}_{form}"] * scale for p in curves],
-                    c + style,
-                    lw=1,
-                    label=f"{what}, k_pf = {key}",
-                )
-    axes[0].axhline(OVERSHOOT_LIMIT * 100, color="k", lw=0.8, label="2 %")
-    axes[0].set_ylabel("overshoot [% of step]")
-    axes[0].set_ylim(-1, 40)
-    axes[1].set_ylabel("2 % settling time [s]")
-    axes[1].set_yscale("log")
-    for ax in axes:
-        ax.set_xlabel("nominal ζ = k_vf / (2√k_pf)")
-        ax.axvline(1.0, color="grey", lw=0.6)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.suptitle("Damping ratio sweep of the force step", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(folder / "zeta_sweep.png", dpi=110)
-    plt.close(fig)
 
 
 def claims(summary: dict) -> list[ClaimResult]:

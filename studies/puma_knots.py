@@ -37,20 +37,10 @@ import numpy as np
 
 from workbench.claims import ClaimResult
 from workbench.diagrams import get_scenario
-from workbench.knot_error import (
-    chord_mean_sag,
-    knot_passage_times,
-    knot_sag,
-    knot_value,
-    path_mean,
-    reduction_factor,
-    relative_deviation,
-    small_angle_reduction,
-    text_sag,
-)
+from workbench.knot_error import reduction_factor, relative_deviation, small_angle_reduction
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
-from workbench.planning.surface_paths import make_surface
 from workbench.scenario_io import scenario_to_dict
+from workbench.studies.puma_knots_metrics import KNOT_GAP, KNOT_WIDTH, case_metrics
 from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
@@ -80,9 +70,6 @@ BASE_OVERRIDES = {
     "contact.operating_depth": DEPTH,
 }
 LOG_PERIOD = {"kelvin_voigt": 0.001, "hydroelastic": 0.002}
-#: One-sided knot-force fits skip this long after/before a knot (the arm rounds the corner
-#: over ≈ 10 ms) and fit this long a window [s].
-KNOT_GAP, KNOT_WIDTH = 0.015, 0.030
 #: C3 holds if every case of the headline group is within this of (7) — the peak error over
 #: the knot force against c·x1, and its ratio to n₀ against m(n)/m(n₀) — and so is every
 #: frictionless Kelvin–Voigt case's peak F_n − c·h against c·x1 (no knot reference needed).
@@ -113,91 +100,6 @@ def simulate_case(params: dict) -> CaseResult:
     return CaseResult(metrics, series)
 
 
-def case_metrics(run, scenario) -> dict:
-    """Force-error metrics of one run against (7); see the module docstring."""
-    path, contact = scenario.path, scenario.contact
-    n = path.knots - 1
-    R = make_surface(path.surface).radius
-    c, h = contact.stiffness, path.depth
-    window = run.plan.traverse_window
-    t, F = run.t, run.contact[:, 4]
-    inside = (t >= window[0]) & (t <= window[1])
-    knot_times = knot_passage_times(run.plan.knots, window)
-    knot_forces = np.array(
-        [knot_value(t, F, tk, gap=KNOT_GAP, width=KNOT_WIDTH) for tk in knot_times[1:-1]]
-    )
-    i_peak = int(np.flatnonzero(inside)[np.argmax(F[inside])])
-    t_peak, F_peak = float(t[i_peak]), float(F[i_peak])
-    segment = int(np.clip(np.searchsorted(knot_times, t_peak) - 1, 0, n - 1))
-    # Interior knots bounding the peak's segment (a traverse end is at rest, not a corner).
-    bounding = [knot_forces[k - 1] for k in (segment, segment + 1) if 1 <= k <= n - 1]
-    F_knots = float(np.mean(bounding))
-
-    plan = run.plan
-    speed_plan = np.linalg.norm(np.gradient(plan.p_WTip, plan.times, axis=0), axis=1)
-    speed = np.interp(t, plan.times, speed_plan)
-    x1 = knot_sag(R, h, path.arc_angle, n)
-    x1_text = text_sag(R, path.arc_angle, n)
-    mean_sag = chord_mean_sag(R - h, path.arc_angle / n)
-    if contact.model == "kelvin_voigt":
-        predicted = c * x1
-        predicted_mean = c * mean_sag
-        tau = contact.damping / contact.stiffness
-        glide = c * (scenario.time_step + tau) * contact.friction * float(speed[i_peak])
-    else:
-        predicted, predicted_mean = _hydroelastic_prediction(scenario, x1, mean_sag)
-        glide = None
-    peak_error = F_peak - c * h
-    peak_over_knots = F_peak - F_knots
-    mean_error = path_mean(t, F - c * h, speed, window)
-    dwell = run.plan.phases["dwell"]
-    at_rest = (t >= dwell[0] + 0.5 * (dwell[1] - dwell[0])) & (t <= dwell[1])
-    return {
-        "segments": n,
-        "knots": n + 1,
-        "nominal_force_N": c * h,
-        "dwell_force_N": float(np.mean(F[at_rest])),
-        "segment_angle_rad": path.arc_angle / n,
-        "x1_exact_m": x1,
-        "x1_text_m": x1_text,
-        "predicted_error_N": predicted,
-        "predicted_error_linear_N": c * x1,
-        "predicted_error_text_N": c * x1_text,
-        "predicted_mean_error_N": predicted_mean,
-        "peak_force_N": F_peak,
-        "peak_time_s": t_peak,
-        "peak_segment": segment + 1,
-        "peak_error_N": peak_error,
-        "knot_force_mean_N": float(np.mean(knot_forces)),
-        "knot_force_min_N": float(np.min(knot_forces)),
-        "knot_force_max_N": float(np.max(knot_forces)),
-        "knot_force_at_peak_N": F_knots,
-        "peak_error_over_knots_N": peak_over_knots,
-        "mean_error_N": mean_error,
-        "deviation_peak": relative_deviation(peak_error, predicted),
-        "deviation_peak_over_knots": relative_deviation(peak_over_knots, predicted),
-        "deviation_mean": relative_deviation(mean_error, predicted_mean),
-        "sap_friction_normal_N": glide,
-        "speed_at_peak_m_s": float(speed[i_peak]),
-        "max_tracking_error_rad": float(np.max(np.abs(run.q - run.q_desired)[inside])),
-        "real_time_factor": float(t[-1] / run.wall_time) if run.wall_time > 0 else None,
-    }
-
-
-def _hydroelastic_prediction(scenario, x1: float, mean_sag: float) -> tuple[float, float]:
-    """(7) for the hydroelastic force law F(δ): F(h + x1) − F(h), and the mean-sag analogue,
-    from Drake's static force of the same meshes (friction-free)."""
-    from workbench.contact.calibration import static_normal_force
-
-    surface = make_surface(scenario.path.surface)
-    h = scenario.path.depth
-    F_h = static_normal_force(surface, scenario.contact, h)
-    return (
-        static_normal_force(surface, scenario.contact, h + x1) - F_h,
-        static_normal_force(surface, scenario.contact, h + mean_sag) - F_h,
-    )
-
-
 def run(
     out_dir: Path,
     *,
@@ -209,6 +111,8 @@ def run(
     dask: str | None = None,
 ) -> dict:
     """Runs the sweep and writes the study folder `out_dir` whole (or not at all)."""
+    from workbench.studies.puma_knots_plots import plots
+
     segments = QUICK_SEGMENTS if quick else SEGMENTS
     groups = [g for g in GROUPS if not quick or g[0] in QUICK_GROUPS]
     cases, ids = [], []
@@ -243,7 +147,7 @@ def run(
             )
         table = compare(result, segments, groups)
         write_csv(tmp / "knot_sweep.csv", _table_columns(table))
-        _plots(tmp, result, table, groups)
+        plots(tmp, result, table, groups)
         entry = get_scenario(SCENARIO)
         summary = {
             "study": NAME,
@@ -347,137 +251,6 @@ def _table_columns(table: dict) -> dict[str, np.ndarray]:
     for k in keys:
         cols[k] = np.array([r[k] if r[k] is not None else np.nan for _, r in rows], dtype=float)
     return cols
-
-
-def _group_label(group: str, groups) -> str:
-    model, friction = next((m, f) for g, m, f in groups if g == group)
-    return f"{model.replace('_', '–')}, f = {friction:g}"
-
-
-def _plots(folder: Path, result, table: dict, groups) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 5.5))
-    for k, (group, _, _) in enumerate(groups):
-        rows = list(table[group].values())
-        n = [r["segments"] for r in rows]
-        color = f"C{k}"
-        ax.plot(
-            n,
-            [r["peak_error_N"] for r in rows],
-            "o",
-            color=color,
-            mfc="none",
-            label=f"simulated peak F_n − c·h ({_group_label(group, groups)})",
-        )
-        ax.plot(
-            n,
-            [r["peak_error_over_knots_N"] for r in rows],
-            "s",
-            color=color,
-            ms=4,
-            label=f"simulated peak − knot force ({_group_label(group, groups)})",
-        )
-        if group == "hydro":
-            ax.plot(
-                n,
-                [r["predicted_error_N"] for r in rows],
-                "-",
-                color=color,
-                label="(7) with the hydroelastic F(δ): F(h + x1) − F(h)",
-            )
-    first = list(table[groups[0][0]].values())
-    n = [r["segments"] for r in first]
-    ax.plot(
-        n,
-        [r["predicted_error_linear_N"] for r in first],
-        "k-",
-        label="(7): c·x1, x1 = (R − h)(1 − cos(φ/2n))",
-    )
-    ax.plot(
-        n,
-        [r["predicted_error_text_N"] for r in first],
-        "k:",
-        label="(7) as printed: c·2R·sin²(φ/4n)",
-    )
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xticks(n, [str(v) for v in n])
-    ax.set_xlabel("segments n (knots = n + 1)")
-    ax.set_ylabel("normal-force error [N]")
-    ax.set_title(
-        f"Force error vs knot count, arc {math.degrees(ARC_ANGLE):g}°, "
-        f"h = {DEPTH * 1e3:g} mm, straight segments"
-    )
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(folder / "error_vs_segments.png", dpi=110)
-    plt.close(fig)
-
-    n0 = first[0]["segments"]
-    fig, ax = plt.subplots(figsize=(8, 5.5))
-    for k, (group, _, _) in enumerate(groups):
-        rows = list(table[group].values())
-        ax.plot(
-            [r["segments"] for r in rows],
-            [r["peak_error_over_knots_ratio"] for r in rows],
-            "s",
-            color=f"C{k}",
-            label=f"simulated, peak − knot force ({_group_label(group, groups)})",
-        )
-        ax.plot(
-            [r["segments"] for r in rows],
-            [r["peak_error_ratio"] for r in rows],
-            "o",
-            color=f"C{k}",
-            mfc="none",
-            label=f"simulated, peak − c·h ({_group_label(group, groups)})",
-        )
-    ax.plot(
-        n, [r["m_ratio"] for r in first], "k-", label=f"m(n)/m({n0}) = sin²(φ/4n)/sin²(φ/{4 * n0})"
-    )
-    ax.plot(n, [r["m_small_angle"] for r in first], "k:", label=f"({n0}/n)²")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xticks(n, [str(v) for v in n])
-    ax.set_xlabel("segments n")
-    ax.set_ylabel(f"error(n) / error({n0})")
-    ax.set_title("Error ratio vs (7)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(folder / "ratio_vs_m.png", dpi=110)
-    plt.close(fig)
-
-    fig, axes = plt.subplots(
-        len(groups), 1, figsize=(9, 2.8 * len(groups) + 0.8), sharex=True, squeeze=False
-    )
-    for ax, (group, _, _) in zip(axes[:, 0], groups):
-        for record in result:
-            if record.params["group"] != group or record.series is None:
-                continue
-            s = record.series
-            ax.plot(s["t"], s["f_normal"], lw=1.0, label=f"n = {record.params['n']}")
-        ax.axhline(
-            first[0]["nominal_force_N"],
-            color="k",
-            ls=":",
-            lw=1.0,
-            label=f"c·h = {first[0]['nominal_force_N']:g} N",
-        )
-        ax.set_title(_group_label(group, groups), fontsize=10)
-        ax.set_ylabel("F_n [N]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, ncol=4)
-    axes[-1, 0].set_xlabel("t [s]")
-    fig.suptitle("Normal force along the polyline, per segment count")
-    fig.tight_layout()
-    fig.savefig(folder / "normal_force.png", dpi=110)
-    plt.close(fig)
 
 
 def claims(summary: dict) -> list[ClaimResult]:

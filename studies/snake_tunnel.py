@@ -25,7 +25,6 @@ Per run (`<id>_*.png`, `series/<id>.csv`, `jumps_<id>.csv`):
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -35,13 +34,12 @@ from workbench.outputs import atomic_directory, provenance, write_csv, write_jso
 from workbench.snake_metrics import (
     KGF,
     clearance_summary,
-    exact_jumps,
-    find_jumps,
     horizontal_static_torques,
     inverse_dynamics_torques,
     peak_efforts,
     step_continuity,
 )
+from workbench.studies.snake_tunnel_jumps import REFINE, jump_columns, jump_summary, plan_analysis
 from workbench.studies.study import Study
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
@@ -56,11 +54,6 @@ STARTS = {"folded": True, "straight": False}
 BOUNDS_N_M = {"lab": 0.45 * KGF, "um": 60.0 * KGF}
 BOUND_TEXT = {"lab": "≤ 45 kgf·cm", "um": "< 60 kgf·m"}
 KEYFRAMES = 8
-#: The reference is re-planned with its period divided by this to see what continuity means:
-#: steps of q, q̇ shrink with the period, the jumps of q̈ do not.
-REFINE = 4
-#: find_jumps threshold on q̈*, relative to max|q̈*| of the run.
-JUMP_THRESHOLD = 1e-3
 
 
 def _runs(quick: bool) -> list[tuple[str, dict]]:
@@ -147,142 +140,6 @@ def _joint_points(q: np.ndarray, link_lengths: np.ndarray) -> np.ndarray:
     return forward_kinematics_planar(q[:, 3:], link_lengths, base=q[:, :2])
 
 
-def _mass_matrix_function(scenario):
-    from pydrake.multibody.plant import MultibodyPlant
-
-    from workbench.snake_model import AddSnake
-
-    plant = MultibodyPlant(0.0)
-    AddSnake(
-        plant,
-        link_lengths=scenario.arm.lengths(),
-        link_masses=scenario.arm.masses(),
-        link_radius=scenario.arm.link_radius,
-        carriage_mass=scenario.arm.carriage_mass,
-        contact=None,
-    )
-    plant.Finalize()
-    context = plant.CreateDefaultContext()
-
-    def mass_matrix(q):
-        plant.SetPositions(context, q)
-        return plant.CalcMassMatrix(context)
-
-    return mass_matrix
-
-
-def plan_analysis(scenario) -> tuple[object, list[dict], dict]:
-    """The plan of one run, its exact acceleration jumps, and the continuity of its reference
-    at the scenario's sampling period and at 1/REFINE of it."""
-    import dataclasses
-
-    from workbench.diagrams.snake_tunnel import PlanSnakePath
-
-    plan = PlanSnakePath(scenario)
-    events = exact_jumps(
-        plan.path,
-        plan.link_lengths,
-        plan.times,
-        plan.s_tip,
-        plan.motion.solution.arc_lengths,
-        mass_matrix=_mass_matrix_function(scenario),
-    )
-    period = scenario.motion.reference_period
-    fine = dataclasses.replace(
-        scenario, motion=dataclasses.replace(scenario.motion, reference_period=period / REFINE)
-    )
-    fine_plan = PlanSnakePath(fine)
-    revolute = slice(3, None)
-    continuity = {"reference_period_s": period, "refine": REFINE}
-    steps = {}
-    for label, p in (("coarse", plan), ("fine", fine_plan)):
-        for what, x, rate in (("q", p.q, p.v), ("v", p.v, p.a)):
-            c = step_continuity(p.times, x[:, revolute], rate[:, revolute])
-            steps[(label, what)] = c
-            continuity[f"{what}_{label}_step_ratio"] = c["worst_ratio"]
-        steps[(label, "a")] = float(np.abs(np.diff(p.a[:, revolute], axis=0)).max())
-    for what in ("q", "v"):
-        continuity[f"{what}_largest_step"] = float(steps[("coarse", what)]["largest_step"].max())
-        continuity[f"{what}_largest_step_fine"] = float(steps[("fine", what)]["largest_step"].max())
-        continuity[f"{what}_step_shrink"] = (
-            continuity[f"{what}_largest_step"] / continuity[f"{what}_largest_step_fine"]
-        )
-    continuity["a_largest_step"] = steps[("coarse", "a")]
-    continuity["a_largest_step_fine"] = steps[("fine", "a")]
-    continuity["a_step_shrink"] = steps[("coarse", "a")] / steps[("fine", "a")]
-    # Jumps seen in the sampled reference (independent of the geometry) against the exact ones.
-    a = plan.a[:, revolute]
-    detected = find_jumps(plan.times, a, JUMP_THRESHOLD * np.abs(a).max())
-    intervals = {e["sample_interval"] for e in events}
-    matched = [
-        d for d in detected if {d["interval"] - 1, d["interval"], d["interval"] + 1} & intervals
-    ]
-    continuity["sampled_jumps_detected"] = len(detected)
-    continuity["sampled_jumps_at_exact_events"] = len(matched)
-    return plan, events, continuity
-
-
-def _jump_summary(events: list[dict], names: list[str]) -> dict:
-    if not events:
-        return {"count": 0}
-    by_kind: dict[str, int] = {}
-    for e in events:
-        by_kind[e["kind"]] = by_kind.get(e["kind"], 0) + 1
-    error = max(abs(e["point_jump_m_per_s2"] - e["predicted_point_jump_m_per_s2"]) for e in events)
-    largest_point = max(events, key=lambda e: e["point_jump_m_per_s2"])
-    largest_joint = max(events, key=lambda e: abs(e["largest_joint_jump_rad_per_s2"]))
-    largest_torque = max(events, key=lambda e: abs(e.get("largest_torque_jump_N_m", 0.0)))
-    tips = [
-        e for e in events if e["joint_point_name"].endswith("(tip)") and e["kind"] == "segment→arc"
-    ]
-
-    def brief(e):
-        keys = (
-            "time_s",
-            "joint_point_name",
-            "transition",
-            "joint_speed_m_per_s",
-            "point_jump_m_per_s2",
-            "predicted_point_jump_m_per_s2",
-            "largest_joint",
-            "largest_joint_jump_rad_per_s2",
-            "largest_torque_joint",
-            "largest_torque_jump_N_m",
-        )
-        return {k: e[k] for k in keys if k in e}
-
-    return {
-        "count": len(events),
-        "by_kind": by_kind,
-        "closed_form_max_error_m_per_s2": error,
-        "largest_point_jump": brief(largest_point),
-        "largest_joint_jump": brief(largest_joint),
-        "largest_torque_jump": brief(largest_torque),
-        "tip_segment_to_arc": [brief(e) for e in tips],
-    }
-
-
-def _jump_columns(events: list[dict], names: list[str]) -> dict:
-    columns = {
-        k: np.array([e[k] for e in events], float)
-        for k in (
-            "time_s",
-            "joint_point",
-            "break_s",
-            "joint_speed_m_per_s",
-            "point_jump_m_per_s2",
-            "predicted_point_jump_m_per_s2",
-            "link_ahead_angle_rad",
-            "largest_joint_jump_rad_per_s2",
-            "largest_torque_jump_N_m",
-        )
-    }
-    for j, name in enumerate(names):
-        columns[f"delta_qddot_{name}"] = np.array([e["delta_qddot"][j] for e in events])
-        columns[f"delta_torque_{name}"] = np.array([e["delta_torque"][j] for e in events])
-    return columns
-
-
 def _run_summary(record, scenario, plan, events, continuity) -> dict:
     m = record.metrics
     names = ["carriage_x", "carriage_y", "psi1"] + [
@@ -334,7 +191,7 @@ def _run_summary(record, scenario, plan, events, continuity) -> dict:
         "sim_vs_inverse_dynamics_peak_rel": m["sim_vs_id_peak_rel"],
         "horizontal_static_base_N_m": m["horizontal_static_base_N_m"],
         "horizontal_static_base_kgf_m": m["horizontal_static_base_N_m"] / KGF,
-        "jumps": {**_jump_summary(events, names), "file": f"jumps_{record.id}.csv"},
+        "jumps": {**jump_summary(events, names), "file": f"jumps_{record.id}.csv"},
         "continuity": {
             "sim_q_step_ratio": m["sim_q_step_ratio"],
             "sim_v_step_ratio": m["sim_v_step_ratio"],
@@ -362,6 +219,8 @@ def run(
     workers: int | None = None,
     dask: str | None = None,
 ) -> dict:
+    from workbench.studies.snake_tunnel_plots import plot_peak_torques, plot_run
+
     settings = dict(overrides or {})
     runs = _runs(quick)
     for _, params in runs:  # bad input fails here, not in a worker
@@ -398,10 +257,10 @@ def run(
                 f"phi{k}" for k in range(1, scenario.arm.links + 1)
             ]
             if events:
-                write_csv(tmp / f"jumps_{record.id}.csv", _jump_columns(events, names))
+                write_csv(tmp / f"jumps_{record.id}.csv", jump_columns(events, names))
             summary["runs"][record.id] = _run_summary(record, scenario, plan, events, continuity)
-            _plots(tmp, record, scenario, plan, events)
-        _summary_plot(tmp, summary)
+            plot_run(tmp, record, scenario, plan, events)
+        plot_peak_torques(tmp, summary)
         write_json(tmp / "summary.json", summary)
     return summary
 
@@ -413,219 +272,17 @@ def _gravity_words(setting: str) -> str:
     }[setting]
 
 
-# --- plots ----------------------------------------------------------------------------------
-
-
-def _label(record, scenario) -> str:
-    arm = scenario.arm
-    return (
-        f"{arm.links} × {arm.link_length:g} m × {arm.link_mass:g} kg, {record.params['start']} "
-        f"start, gravity {record.params['gravity']}, r = {scenario.path.radius:g} m"
-    )
-
-
-def _grid(n: int):
-    import matplotlib.pyplot as plt
-
-    cols = 2 if n <= 8 else 3
-    rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(
-        rows, cols, figsize=(4.2 * cols, 1.9 * rows + 0.8), sharex=True, squeeze=False
-    )
-    for ax in axes.flat[n:]:
-        ax.set_visible(False)
-    return fig, axes
-
-
-def _panels(path: Path, title: str, panels: list[tuple[str, list[tuple]]], ylabel: str) -> None:
-    """panels: (name, [(t, y, style, label), …]) each."""
-    import matplotlib.pyplot as plt
-
-    fig, axes = _grid(len(panels))
-    for ax, (name, lines) in zip(axes.flat, panels):
-        for t, y, style, label in lines:
-            ax.plot(t, y, style, lw=0.9, label=label)
-        ax.set_title(name, fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.grid(alpha=0.3)
-        ax.set_ylabel(ylabel, fontsize=7)
-    axes.flat[0].legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]", fontsize=8)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-
-
-def _plots(folder: Path, record, scenario, plan, events) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    s = record.series
-    t = s["t"]
-    n = scenario.arm.links
-    phis = [f"phi{k}" for k in range(1, n + 1)]
-    label = _label(record, scenario)
-    prefix = folder / record.id
-
-    # Keyframes (cf. Fig. 3.6): walls, path, the arm at KEYFRAMES instants.
-    fig, ax = plt.subplots(figsize=(9, 6))
-    for wall in plan.walls:
-        ax.plot(wall[:, 0], wall[:, 1], color="0.35", lw=2.5)
-    arc = np.linspace(0, plan.path.length, 3000)
-    points = plan.path.point(arc)
-    ax.plot(points[:, 0], points[:, 1], color="tab:blue", lw=0.8, ls="--", label="planned path")
-    q = np.column_stack([s[f"q_{k}"] for k in ["carriage_x", "carriage_y", "psi1", *phis]])
-    joints = _joint_points(q, plan.link_lengths)
-    moving = t <= scenario.motion.traverse_time
-    frames = np.linspace(0, np.nonzero(moving)[0][-1], KEYFRAMES).round().astype(int)
-    colors = plt.cm.plasma(np.linspace(0, 0.85, KEYFRAMES))
-    for c, i in zip(colors, frames):
-        ax.plot(
-            joints[i, :, 0], joints[i, :, 1], "-o", color=c, ms=3, lw=1.6, label=f"t = {t[i]:.2f} s"
-        )
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    ax.set_title(f"Arm in the tunnel (cf. Fig. 3.6) — {label}", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(f"{prefix}_keyframes.png", dpi=100)
-    plt.close(fig)
-
-    _panels(
-        Path(f"{prefix}_joint_angles.png"),
-        f"Joint angles (ψ1 ≡ 0) — {label}",
-        [
-            (
-                k,
-                [
-                    (t, np.degrees(s[f"q_{k}"]), "-", "simulated"),
-                    (t, np.degrees(s[f"q_desired_{k}"]), "--", "reference"),
-                ],
-            )
-            for k in phis
-        ],
-        "deg",
-    )
-    _panels(
-        Path(f"{prefix}_joint_velocities.png"),
-        f"Joint velocities — {label}",
-        [
-            (k, [(t, s[f"v_{k}"], "-", "simulated"), (t, s[f"v_desired_{k}"], "--", "reference")])
-            for k in phis
-        ],
-        "rad/s",
-    )
-    _panels(
-        Path(f"{prefix}_joint_accelerations.png"),
-        f"Joint accelerations (reference from the exact geometry; {len(events)} jumps) — {label}",
-        [
-            (
-                k,
-                [
-                    (plan.times, plan.a[:, 3 + j], "-", "reference q̈*"),
-                    (t, s[f"a_sim_{k}"], ":", "simulated (Δq̇/Δt)"),
-                ],
-            )
-            for j, k in enumerate(phis)
-        ],
-        "rad/s²",
-    )
-    efforts = ["psi1", *phis, "carriage_x", "carriage_y"]
-    _panels(
-        Path(f"{prefix}_joint_torques.png"),
-        f"Drive torques [N·m] and carriage forces [N] — {label}",
-        [
-            (
-                k,
-                [
-                    (t[1:], s[f"torque_{k}"][1:], "-", "simulated"),
-                    (t, s[f"torque_id_{k}"], "--", "inverse dynamics"),
-                ],
-            )
-            for k in efforts
-        ],
-        "N·m | N",
-    )
-
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    inflation = scenario.arm.link_radius + scenario.tunnel.wall_thickness / 2
-    axes[0].plot(t, s["clearance"] * 1e3, label="link surface ↔ wall (Drake)")
-    from workbench.snake_metrics import link_centerline_clearance
-
-    centre = link_centerline_clearance(joints, plan.walls).min(axis=1)
-    axes[0].plot(
-        t, (centre - inflation) * 1e3, "--", label=f"centre line − ρ − w/2 ({inflation * 1e3:g} mm)"
-    )
-    axes[0].axhline(0, color="k", lw=0.8)
-    axes[0].set_ylabel("clearance [mm]")
-    axes[0].legend(fontsize=8)
-    axes[1].plot(t, s["contact_force"], color="tab:red")
-    axes[1].set_ylabel("contact force [N]")
-    axes[1].set_xlabel("t [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.suptitle(f"Clearance and contact — {label}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(f"{prefix}_clearance.png", dpi=100)
-    plt.close(fig)
-
-
-def _summary_plot(folder: Path, summary: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    scales = sorted({r["scale"] for r in summary["runs"].values()})
-    fig, axes = plt.subplots(1, len(scales), figsize=(7 * len(scales), 4.5), squeeze=False)
-    for ax, scale in zip(axes[0], scales):
-        runs = {i: r for i, r in summary["runs"].items() if r["scale"] == scale}
-        unit, factor = ("kgf·cm", 100 / KGF) if scale == "lab" else ("kgf·m", 1 / KGF)
-        width = 0.8 / len(runs)
-        for k, r in enumerate(runs.values()):
-            joints = list(r["peak_torque"]["N_m"])
-            values = [r["peak_torque"]["N_m"][j] * factor for j in joints]
-            ax.bar(
-                np.arange(len(joints)) + k * width,
-                values,
-                width,
-                label=f"{r['start']}, gravity {r['parameters']['gravity_direction']}",
-            )
-        ax.axhline(
-            summary["bounds"][scale]["N_m"] * factor,
-            color="k",
-            ls="--",
-            label=f"claim C9: {summary['bounds'][scale]['text']}",
-        )
-        ax.set_xticks(np.arange(len(joints)) + 0.4 - width / 2)
-        ax.set_xticklabels(joints, rotation=90, fontsize=7)
-        ax.set_ylabel(f"peak |τ| [{unit}]")
-        ax.set_yscale("log")
-        ax.grid(alpha=0.3, axis="y")
-        ax.legend(fontsize=7)
-        first = next(iter(runs.values()))["parameters"]["arm"]
-        ax.set_title(
-            f"{first['links']} × {first['link_length']:g} m × {first['link_mass']:g} kg", fontsize=9
-        )
-    fig.suptitle("Peak drive torque per joint, every run (computed-torque drive)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(folder / "peak_torques.png", dpi=100)
-    plt.close(fig)
-
-
 # --- claims ---------------------------------------------------------------------------------
 
 
 def claims(summary: dict) -> list[ClaimResult]:
     runs = summary["runs"]
     links = [f"{NAME}/summary.json", f"{NAME}/peak_torques.png"]
-    # C7
+    return [_claim_c7(runs, links), _claim_c8(runs), _claim_c9(runs, links)]
+
+
+def _claim_c7(runs: dict, links: list[str]) -> ClaimResult:
+    """C7: the arm clears every wall (least clearance per run, no contact)."""
     parts, clear = [], True
     for run_id, r in runs.items():
         c = r["clearance"]
@@ -636,7 +293,7 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"{r['max_contact_force_N']:g} N"
         )
         clear &= c["min_surface_clearance_m"] > 0 and r["max_contact_force_N"] == 0.0
-    c7 = ClaimResult(
+    return ClaimResult(
         claim="C7",
         holds=bool(clear),
         ours="least clearance per run — "
@@ -652,7 +309,10 @@ def claims(summary: dict) -> list[ClaimResult]:
         "walls (thickness ours); the simulated minimum sits within the tracking error of the "
         "plan's.",
     )
-    # C8
+
+
+def _claim_c8(runs: dict) -> ClaimResult:
+    """C8: q and q̇ continuous, q̈ jumps where the path's pieces meet (against the closed form)."""
     parts, ok = [], True
     for run_id, r in runs.items():
         c, j = r["continuity"], r["jumps"]
@@ -676,7 +336,7 @@ def claims(summary: dict) -> list[ClaimResult]:
             and j["count"] > 0
             and j["closed_form_max_error_m_per_s2"] < 1e-6
         )
-    c8 = ClaimResult(
+    return ClaimResult(
         claim="C8",
         holds=bool(ok),
         ours="; ".join(parts),
@@ -688,7 +348,10 @@ def claims(summary: dict) -> list[ClaimResult]:
         "that instant and the computed torque by M·Δq̈. The simulation's logged q, q̇ "
         "(Δt = log period) also stay within max-rate·Δt.",
     )
-    # C9
+
+
+def _claim_c9(runs: dict, links: list[str]) -> ClaimResult:
+    """C9: the peak drive torque of every run against the dissertation's bound."""
     parts, verdicts = [], []
     for run_id, r in runs.items():
         scale = r["scale"]
@@ -704,7 +367,7 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"horizontal-arm static base moment {r['horizontal_static_base_kgf_m']:.3g} kgf·m)"
         )
     holds = True if all(verdicts) else (False if not any(verdicts) else None)
-    c9 = ClaimResult(
+    return ClaimResult(
         claim="C9",
         holds=holds,
         ours="; ".join(parts),
@@ -724,7 +387,6 @@ def claims(summary: dict) -> list[ClaimResult]:
         "(x0, y0, z0)); the φ1/ψ1 torques are for that moving base, and the carriage's forces "
         "(summary.json, 'carriage') come on top of them.",
     )
-    return [c7, c8, c9]
 
 
 STUDY = Study(
