@@ -1,5 +1,6 @@
 """The `workbench` command: listing, runs, studies, bad input (one line, exit code 2)."""
 
+import os
 import subprocess
 import sys
 
@@ -86,6 +87,39 @@ def test_bad_input_is_one_line_with_exit_code_2(capsys, argv, message):
     assert message in err, err
 
 
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["run", "puma-sphere-position", "--set", "path.depth=-1"],
+        ["run", "snake-tunnel-lab", "--duration", "-2"],
+        ["study", "puma-force", "--quick", "--set", "path.depth=-1"],
+        ["study", "mango-sweep", "--quick", "--workers", "0"],
+        ["reproduce", "--quick", "--workers", "0"],
+    ],
+)
+def test_a_command_that_fails_its_checks_makes_no_out_folder(capsys, tmp_path, command):
+    out = tmp_path / "new" / "reports"
+    code, _, err = run_cli(capsys, *command, "--out", str(out))
+    assert code == 2 and err.count("\n") == 1
+    assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_an_unwritable_out_is_refused_before_any_work(capsys, tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    code, _, err = run_cli(capsys, "study", "puma-force", "--quick", "--out", str(locked / "x"))
+    assert code == 2 and "can be written" in err
+
+
+def test_out_under_a_file_is_refused_before_any_work(capsys, tmp_path):
+    (tmp_path / "file").write_text("x")
+    code, _, err = run_cli(
+        capsys, "run", "puma-sphere-position", "--out", str(tmp_path / "file" / "sub")
+    )
+    assert code == 2 and "is a file" in err
+
+
 def test_bad_input_leaves_no_report(capsys, tmp_path):
     code, _, _ = run_cli(
         capsys,
@@ -170,3 +204,21 @@ def test_unknown_names_list_every_registered_one(capsys):
         code, _, err = run_cli(capsys, command, "nope")
         assert code == 2
         assert err.rstrip().endswith(", ".join(sorted(registry))), err
+
+
+@pytest.mark.parametrize(
+    "x, text",
+    [
+        (0.0431, "0.043"),
+        (0.04, "0.040"),
+        (3.04, "3.0"),
+        (9.96, "10"),
+        (12.3, "12"),
+        (153.0, "150"),
+        (0.0, "0"),
+    ],
+)
+def test_real_time_factors_print_with_two_significant_digits(x, text):
+    from workbench.cli import significant
+
+    assert significant(x) == text

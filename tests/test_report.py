@@ -42,3 +42,16 @@ def test_a_claim_backed_by_two_studies_gets_two_rows():
     assert len(rows) == 2
     assert "runs: 37.2" in rows[0] and "| see note |" in rows[0]
     assert "sweep: n = 7" in rows[1] and "| yes |" in rows[1]
+
+
+def test_provenance_names_the_installed_version_outside_a_checkout(tmp_path, monkeypatch):
+    import workbench
+    from workbench import outputs
+
+    monkeypatch.setattr(outputs, "_git_commit", lambda: None)
+    info = outputs.provenance()
+    assert info["workbench"] == workbench.__version__ and info["git_commit"] is None
+    text = render_report([], quick=False, provenance=info, studies={})
+    header = next(line for line in text.splitlines() if line.startswith("- workbench "))
+    assert header.startswith(f"- workbench {workbench.__version__}, drake ")
+    assert header.endswith("commit none (an installed copy outside a git checkout)")

@@ -406,3 +406,21 @@ def test_accessors_reject_unknown_names_and_progress_goes_to_stderr(capsys):
     with pytest.raises(WorkbenchInputError, match="metric = 'nope'"):
         result.metric("nope")
     assert math.isclose(result.metric("f")[0], 7.0)
+
+
+def test_dask_without_dask_installed_says_how_to_get_it(monkeypatch):
+    import builtins
+
+    from workbench.errors import WorkbenchInputError
+    from workbench.sweeps.engine import make_executor
+
+    real_import = builtins.__import__
+
+    def no_distributed(name, *args, **kwargs):
+        if name == "distributed" or name.startswith("distributed."):
+            raise ImportError(f"No module named {name!r}")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_distributed)
+    with pytest.raises(WorkbenchInputError, match=r"dask = 'local:2': .*pip install '\.\[dask\]'"):
+        make_executor(dask="local:2")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -144,21 +145,30 @@ def _executor(args) -> dict:
 
 
 def _check_out_dir(path: Path) -> None:
-    """--out must be a folder that exists or can be made (checked before any work)."""
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise bad_value(
-            "--out", str(path), f"a folder that can be created ({e.strerror})"
-        ) from None
-    if not path.is_dir():
+    """--out must be a folder that exists or can be made; checked before any work, and made
+    only by what writes into it (a command that fails its checks leaves no empty folder)."""
+    if path.exists() and not path.is_dir():
         raise bad_value("--out", str(path), "a folder (this is a file)")
+    ancestor = next(p for p in [path, *path.absolute().parents] if p.exists())
+    if not ancestor.is_dir():
+        raise bad_value("--out", str(path), f"a folder path ({ancestor} is a file)")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise bad_value("--out", str(path), f"a folder that can be written ({ancestor} is not)")
 
 
 def _overrides(args) -> dict:
     from workbench.scenario_io import parse_overrides
 
     return parse_overrides(args.set)
+
+
+def significant(x: float, digits: int = 2) -> str:
+    """`x` to `digits` significant digits, without an exponent: 0.043, 3.0, 12, 150."""
+    if not math.isfinite(x) or x == 0:
+        return f"{x:g}"
+    rounded = float(f"{x:.{digits}g}")
+    decimals = max(0, digits - 1 - math.floor(math.log10(abs(rounded))))
+    return f"{rounded:.{decimals}f}"
 
 
 def _cmd_list(args) -> int:
@@ -201,7 +211,7 @@ def _cmd_run(args) -> int:
     run, built = entry.simulate(scenario, meshcat=meshcat, record=args.record is not None)
     print(
         f"{args.scenario}: simulated {run.t[-1]:.3f} s in {run.wall_time:.2f} s "
-        f"({run.t[-1] / max(run.wall_time, 1e-9):.1f}x real time)"
+        f"({significant(run.t[-1] / max(run.wall_time, 1e-9))}x real time)"
     )
     if args.record is not None:
         from workbench.viz.meshcat_tools import write_replay

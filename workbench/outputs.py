@@ -60,7 +60,10 @@ def write_json(path: Path, data) -> None:
 
 def provenance() -> dict:
     """Versions and the git commit of the code that produced a result."""
+    from workbench import __version__
+
     info = {
+        "workbench": __version__,
         "python": platform.python_version(),
         "drake": _package_version("drake"),
         "numpy": np.__version__,

@@ -34,8 +34,9 @@ def render_report(
         "",
         f"- generated: {datetime.datetime.now(datetime.UTC).isoformat(timespec='seconds')}",
         f"- mode: {'quick (shortened paths)' if quick else 'full'}",
-        f"- drake {provenance.get('drake')}, python {provenance.get('python')}, "
-        f"commit {provenance.get('git_commit') or 'unknown'}",
+        f"- workbench {provenance.get('workbench')}, drake {provenance.get('drake')}, "
+        f"python {provenance.get('python')}, commit "
+        f"{provenance.get('git_commit') or 'none (an installed copy outside a git checkout)'}",
         "",
         "| # | dissertation (where) | ours | holds? | plots |",
         "|---|---|---|---|---|",

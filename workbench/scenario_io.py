@@ -43,21 +43,44 @@ HEADER_KEYS = ("chapter",)
 chapter's schema (`workbench.diagrams`)."""
 
 
-def read_mapping(filename: Path | str) -> dict:
-    """A scenario file's YAML mapping (raises one line naming the file if it is not one)."""
+MAX_FILE_BYTES = 1_000_000
+"""The largest YAML file read (a scenario or a tunnel is a few kB)."""
+
+
+def read_yaml_text(filename: Path | str, what: str) -> str:
+    """A user's YAML file as text; raises one line naming `what` and the file if it cannot be
+    read as one (missing, a folder, not UTF-8 text, a NUL byte, too large)."""
     filename = Path(filename)
     try:
-        text = filename.read_text()
+        if filename.stat().st_size > MAX_FILE_BYTES:
+            raise bad_value(what, str(filename), f"a file of at most {MAX_FILE_BYTES} bytes")
+        text = filename.read_text(encoding="utf-8")
     except OSError as e:
-        raise bad_value("scenario file", str(filename), f"cannot be read ({e.strerror})") from None
+        raise bad_value(what, str(filename), f"cannot be read ({e.strerror})") from None
+    except UnicodeDecodeError:
+        raise bad_value(what, str(filename), "a UTF-8 text file") from None
+    if "\x00" in text:
+        raise bad_value(what, str(filename), "a text file (it holds a NUL byte)")
+    return text
+
+
+def yaml_error(what: str, filename: Path | str, error: Exception):
+    """One line for a YAML file that does not parse (PyYAML's message, first line)."""
+    return bad_value(what, Path(filename).name, f"malformed YAML: {_first_line(error)}")
+
+
+YAMLError = _pyyaml.YAMLError
+
+
+def read_mapping(filename: Path | str) -> dict:
+    """A scenario file's YAML mapping (raises one line naming the file if it is not one)."""
+    text = read_yaml_text(filename, "scenario file")
     try:
         data = (yaml_load(data=text) or {}) if text.strip() else {}
-    except _pyyaml.YAMLError as e:
-        raise bad_value(
-            "scenario file", filename.name, f"malformed YAML: {_first_line(e)}"
-        ) from None
+    except YAMLError as e:
+        raise yaml_error("scenario file", filename, e) from None
     if not isinstance(data, dict):
-        raise bad_value("scenario file", filename.name, "must hold a YAML mapping of fields")
+        raise bad_value("scenario file", Path(filename).name, "must hold a YAML mapping of fields")
     return data
 
 

@@ -29,6 +29,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
 from workbench.errors import WorkbenchInputError, bad_value
+from workbench.scenario_io import YAMLError, read_yaml_text, yaml_error
 
 TUNNELS = Path(__file__).resolve().parent / "tunnels"
 LEFT, RIGHT = +1, -1
@@ -62,8 +63,11 @@ def load_tunnel(filename: Path | str) -> TunnelConfig:
         filename = TUNNELS / filename
     if not filename.exists():
         raise bad_value("tunnel file", str(filename), "no such file")
+    text = read_yaml_text(filename, "tunnel file")
     try:
-        tunnel = yaml_load_typed(schema=TunnelConfig, filename=str(filename))
+        tunnel = yaml_load_typed(schema=TunnelConfig, data=text)
+    except YAMLError as e:
+        raise yaml_error("tunnel file", filename, e) from None
     except (RuntimeError, ValueError, TypeError, AssertionError) as e:
         message = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise WorkbenchInputError(f"tunnel file {filename.name}: {message}") from None

@@ -193,7 +193,9 @@ def _check_dask(dask) -> str:
     try:
         import distributed  # noqa: F401
     except ImportError as exc:
-        raise bad_value("dask", dask, 'dask installed: pip install "dask[distributed]"') from exc
+        raise bad_value(
+            "dask", dask, "Dask distributed, which is not installed: pip install '.[dask]'"
+        ) from exc
     return dask
 
 
