@@ -230,4 +230,5 @@ STUDY = Study(
     scenarios=(SCENARIO,),
     run=run,
     claims=claims,
+    typical_seconds=(20, 2),
 )

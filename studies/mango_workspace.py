@@ -323,4 +323,5 @@ STUDY = Study(
     scenarios=(),
     run=run,
     claims=claims,
+    typical_seconds=(7, 1),
 )

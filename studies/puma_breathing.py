@@ -174,4 +174,5 @@ STUDY = Study(
     scenarios=(SCENARIO,),
     run=run,
     claims=claims,
+    typical_seconds=(124, 14),
 )

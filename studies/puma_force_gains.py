@@ -359,4 +359,5 @@ STUDY = Study(
     scenarios=(SCENARIO,),
     run=run,
     claims=claims,
+    typical_seconds=(29, 6),
 )

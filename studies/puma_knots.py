@@ -326,4 +326,5 @@ STUDY = Study(
     scenarios=(SCENARIO,),
     run=run,
     claims=claims,
+    typical_seconds=(169, 4),
 )

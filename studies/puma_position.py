@@ -212,4 +212,5 @@ STUDY = Study(
     scenarios=tuple(dict.fromkeys(name for _, name, _ in CASES)),
     run=run,
     claims=claims,
+    typical_seconds=(34, 33),
 )

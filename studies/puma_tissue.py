@@ -283,4 +283,5 @@ STUDY = Study(
     scenarios=(),
     run=run,
     claims=claims,
+    typical_seconds=(59, 10),
 )

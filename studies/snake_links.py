@@ -294,4 +294,5 @@ STUDY = Study(
     scenarios=(SCENARIO,),
     run=run,
     claims=claims,
+    typical_seconds=(80, 5),
 )

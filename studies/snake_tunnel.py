@@ -396,4 +396,5 @@ STUDY = Study(
     scenarios=tuple(SCENARIOS.values()),
     run=run,
     claims=claims,
+    typical_seconds=(67, 8),
 )

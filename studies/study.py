@@ -19,6 +19,8 @@ class Study:
         run: `(out_dir, *, quick, overrides, progress, executor, workers, dask) -> summary`,
             where summary is what it writes as summary.json.
         claims: `summary -> list[ClaimResult]`, the dissertation's claims this study checks.
+        typical_seconds: (full, quick) wall time of a `reproduce` run on a 2-core machine,
+            measured: what `reproduce` says to expect before it starts.
     """
 
     name: str
@@ -27,6 +29,7 @@ class Study:
     scenarios: tuple[str, ...]
     run: Callable[..., dict]
     claims: Callable[[dict], list]
+    typical_seconds: tuple[float, float] = (0.0, 0.0)
 
     def folder(self, out: Path) -> Path:
         """Where the study writes under a reports folder."""

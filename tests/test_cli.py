@@ -222,3 +222,27 @@ def test_real_time_factors_print_with_two_significant_digits(x, text):
     from workbench.cli import significant
 
     assert significant(x) == text
+
+
+def _fake_run(out_dir, **kwargs):
+    return {"study": "fake"}
+
+
+def test_reproduce_says_how_long_it_will_take_and_what_is_left(capsys, tmp_path, monkeypatch):
+    import workbench.studies
+    from workbench.studies import Study
+
+    fake = {
+        name: Study(name, "a fake study", 1, (), _fake_run, lambda summary: [], (60.0, 2.0))
+        for name in ("first", "second", "third")
+    }
+    monkeypatch.setattr(workbench.studies, "studies", lambda: fake)
+    code, out, _ = run_cli(capsys, "reproduce", "--out", str(tmp_path))
+    assert code == 0
+    lines = out.splitlines()
+    assert lines[0] == "reproduce: 3 studies, about 3 min 00 s on a 2-core machine"
+    assert lines[1] == "reproduce: first (1/3; about 3 min 00 s to go) ..."
+    assert lines[3] == "reproduce: second (2/3; about 2 min 00 s to go) ..."
+    assert lines[-1].startswith(f"reproduce: wrote {tmp_path / 'REPORT.md'} after ")
+    code, out, _ = run_cli(capsys, "reproduce", "--quick", "--out", str(tmp_path))
+    assert out.splitlines()[0] == "reproduce: 3 studies (quick), about 6 s on a 2-core machine"

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from workbench import __version__
 from workbench.errors import WorkbenchInputError, bad_value
+from workbench.progress import clock as _clock
 
 DEFAULT_REPORTS = Path("reports")
 
@@ -253,8 +254,21 @@ def _cmd_reproduce(args) -> int:
     results, failures, done = [], {}, {}
     _check_out_dir(args.out)
     executor = _executor(args)
-    for name, study in studies().items():
-        print(f"reproduce: {name} ...", flush=True)
+    registry = studies()
+    expected = [s.typical_seconds[1 if args.quick else 0] for s in registry.values()]
+    if not args.report_only:
+        print(
+            f"reproduce: {len(registry)} studies{' (quick)' if args.quick else ''}, about "
+            f"{_clock(sum(expected))} on a 2-core machine",
+            flush=True,
+        )
+    begin = time.perf_counter()
+    for k, (name, study) in enumerate(registry.items()):
+        left = sum(expected[k:])
+        print(
+            f"reproduce: {name} ({k + 1}/{len(registry)}; about {_clock(left)} to go) ...",
+            flush=True,
+        )
         start = time.perf_counter()
         try:
             if args.report_only:
@@ -274,7 +288,7 @@ def _cmd_reproduce(args) -> int:
         results, quick=args.quick, provenance=provenance(), failures=failures, studies=done
     )
     write_text_atomic(args.out / "REPORT.md", text)
-    print(f"reproduce: wrote {args.out / 'REPORT.md'}")
+    print(f"reproduce: wrote {args.out / 'REPORT.md'} after {_clock(time.perf_counter() - begin)}")
     return 1 if failures else 0
 
 
