@@ -67,3 +67,26 @@ def test_mango_sweep_quick(tmp_path):
         assert 0.35 < e[2.0] / e[1.0] < 0.65
     assert mango_sweep.claims(summary) == []
     assert np.all([r["air_normal_litres"] > 0 for r in rows])
+
+
+@pytest.mark.slow
+def test_a_study_gets_typed_overrides_from_the_command_line(tmp_path, capsys):
+    """`--set drive.stroke_gains.k_p=3e1` is the default 30: the same sweep, not a failure."""
+    import json
+
+    from workbench.cli import main
+
+    for folder, extra in (("default", []), ("typed", ["--set", "drive.stroke_gains.k_p=3e1"])):
+        assert (
+            main(["study", "mango-sweep", "--quick", "--out", str(tmp_path / folder), *extra]) == 0
+        )
+    runs = [
+        json.loads((tmp_path / f / "mango-sweep" / "summary.json").read_text())
+        for f in ("default", "typed")
+    ]
+    assert runs[0]["parameters"] == runs[1]["parameters"]
+
+    def measured(run):
+        return [{k: v for k, v in c.items() if k != "real_time_factor"} for c in run["cases"]]
+
+    assert measured(runs[0]) == measured(runs[1]) and len(runs[0]["cases"]) >= 2

@@ -97,3 +97,18 @@ def test_empty_file_is_all_defaults(tmp_path):
     path = tmp_path / "empty.yaml"
     path.write_text("")
     assert load_scenario(Outer, path) == Outer()
+
+
+def test_overrides_are_typed_by_the_fields_they_name():
+    from workbench.diagrams import get_scenario
+    from workbench.scenario_io import typed_overrides
+
+    schema = get_scenario("mango-carry").schema
+    raw = parse_overrides(
+        ["drive.stroke_gains.k_p=3e1", "path.travel=[1e-1, 2e-1]", "drive.kind=ideal", "nope.x=1e3"]
+    )
+    assert raw["drive.stroke_gains.k_p"] == "3e1"  # YAML 1.1 reads it as a string
+    typed = typed_overrides(schema, raw)
+    assert typed["drive.stroke_gains.k_p"] == 30.0
+    assert typed["path.travel"] == [0.1, 0.2]
+    assert typed["drive.kind"] == "ideal" and typed["nope.x"] == "1e3"  # left to the loader

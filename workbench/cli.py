@@ -241,7 +241,13 @@ def _cmd_study(args) -> int:
     study = get_study(args.name)
     _check_out_dir(args.out)
     out = args.out / study.name
-    study.run(out, quick=args.quick, overrides=_overrides(args), **_executor(args))
+    overrides = _overrides(args)
+    if study.scenarios:
+        from workbench.diagrams import get_scenario
+        from workbench.scenario_io import typed_overrides
+
+        overrides = typed_overrides(get_scenario(study.scenarios[0]).schema, overrides)
+    study.run(out, quick=args.quick, overrides=overrides, **_executor(args))
     print(f"{study.name}: wrote {out}")
     return 0
 

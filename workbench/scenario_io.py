@@ -94,6 +94,30 @@ def read_header(filename: Path | str) -> dict:
     return {k: data[k] for k in ("chapter", "description") if k in data}
 
 
+def typed_overrides(schema: type, overrides: dict[str, object]) -> dict[str, object]:
+    """`overrides` with each value given the type of the field its dotted key names (YAML 1.1
+    reads 3e1 as a string; a number field takes it as 30.0), so what a study reads from them
+    is typed. Keys that name no field are passed on unchanged for the loader to reject."""
+    typed = {}
+    for key, value in overrides.items():
+        field_type = _field_type(schema, key)
+        if field_type is not None and _wants_float(field_type):
+            value = _as_float(value)
+        typed[key] = value
+    return typed
+
+
+def _field_type(schema: type, dotted: str):
+    node = schema
+    field_type = None
+    for part in dotted.split("."):
+        if node is None or part not in _fields(node):
+            return None
+        field_type = _fields(node)[part]
+        node = _nested_schema(field_type)
+    return field_type
+
+
 def load_scenario(schema: type, filename: Path | str, overrides: dict[str, object] | None = None):
     """Reads `filename` as `schema`, applies dotted `overrides`, validates, and returns it.
 
