@@ -131,9 +131,7 @@ def run(
             progress=progress,
             label=NAME,
         )
-        failed = result.failed()
-        if failed:
-            raise RuntimeError(f"{NAME}: {len(failed)} case(s) failed: {failed[0].error}")
+        result.raise_if_failed(NAME)
         rows = [
             {**{k: v for k, v in r.params.items() if k != "overrides"}, **r.metrics, "id": r.id}
             for r in result.records

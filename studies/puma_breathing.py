@@ -89,8 +89,7 @@ def run(
             progress=progress,
             label=NAME,
         )
-        if result.failed():
-            raise RuntimeError(f"{NAME}: {result.summary()}: {result.failed()[0].error}")
+        result.raise_if_failed(NAME)
         _plots(tmp, result, amplitudes, frequencies, scenario)
         summary = {
             "study": NAME,

@@ -102,9 +102,7 @@ def run(
             progress=progress,
             label=NAME,
         )
-        failed = result.failed()
-        if failed:
-            raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
+        result.raise_if_failed(NAME)
         records = {f"{r.params['mode']}/{r.params['contact_model']}": r for r in result.records}
         _plots(tmp, records, scenario, models)
         from workbench.scenario_io import scenario_to_dict

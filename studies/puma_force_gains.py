@@ -245,9 +245,7 @@ def run(
             progress=progress,
             label=NAME,
         )
-        failed = result.failed()
-        if failed:
-            raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
+        result.raise_if_failed(NAME)
         records = {r.id: r for r in result.records}
         rows = [{**r.params, **r.metrics, "id": r.id} for r in result.records]
         # fixed for every case, and already in summary["parameters"]

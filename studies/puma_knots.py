@@ -139,12 +139,7 @@ def run(
             label=NAME,
             keep_series=True,
         )
-        failed = result.failed()
-        if failed:
-            raise RuntimeError(
-                f"{NAME}: {result.summary()}; first: {failed[0].id}: "
-                f"{failed[0].error} (see errors.txt)"
-            )
+        result.raise_if_failed(NAME)
         table = compare(result, segments, groups)
         write_csv(tmp / "knot_sweep.csv", _table_columns(table))
         plots(tmp, result, table, groups)

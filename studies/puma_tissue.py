@@ -223,9 +223,7 @@ def _sweep(tmp: Path, cases, fixed: dict, progress, executor, workers, dask) -> 
         progress=progress,
         label=NAME,
     )
-    failed = [r for r in sweep if not r.ok]
-    if failed:
-        raise RuntimeError(f"{NAME}: case {failed[0].id} failed: {failed[0].error}")
+    sweep.raise_if_failed(NAME)
     return {r.id: r for r in sweep}
 
 

@@ -238,9 +238,7 @@ def run(
             progress=progress,
             label=NAME,
         )
-        failed = result.failed()
-        if failed:
-            raise RuntimeError(f"{NAME}: {result.summary()}: {failed[0].error}")
+        result.raise_if_failed(NAME)
         summary = {
             "study": NAME,
             "quick": quick,

@@ -424,3 +424,18 @@ def test_dask_without_dask_installed_says_how_to_get_it(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", no_distributed)
     with pytest.raises(WorkbenchInputError, match=r"dask = 'local:2': .*pip install '\.\[dask\]'"):
         make_executor(dask="local:2")
+
+
+def test_a_failed_case_raises_naming_the_counts_and_the_first_failure():
+    from workbench.sweeps.results import CaseRecord, SweepResult
+
+    def record(index, status, error=""):
+        return CaseRecord(index, "ab"[index], {}, {}, status, error, 0.0)
+
+    ok, bad = record(0, "ok"), record(1, "error", "ValueError: x")
+    SweepResult([ok], ()).raise_if_failed("demo")  # nothing failed: no exception
+    with pytest.raises(
+        RuntimeError,
+        match=r"^demo: 2 cases: 1 ok, 1 error; first: b: ValueError: x \(see errors.txt\)$",
+    ):
+        SweepResult([ok, bad], ()).raise_if_failed("demo")

@@ -246,6 +246,16 @@ class SweepResult:
     def failed(self) -> list[CaseRecord]:
         return [r for r in self.records if not r.ok]
 
+    def raise_if_failed(self, label: str) -> None:
+        """Raises RuntimeError naming the counts and the first failed case (the tracebacks
+        are in the sweep folder's errors.txt) if any case failed."""
+        failed = self.failed()
+        if failed:
+            raise RuntimeError(
+                f"{label}: {self.summary()}; first: {failed[0].id}: {failed[0].error} "
+                "(see errors.txt)"
+            )
+
     def summary(self) -> str:
         """E.g. "12 cases: 10 ok, 1 error, 1 diverged"."""
         counts = {s: sum(r.status == s for r in self.records) for s in STATUSES}
