@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common.schema import Rotation
 
 from workbench.drake_configs import (
     SAP_APPROXIMATIONS,
@@ -33,6 +34,15 @@ from workbench.sampling import whole_steps
 
 DRIVE_KINDS = ("pneumatic", "ideal")
 CONTACT_APPROXIMATIONS = SAP_APPROXIMATIONS
+MAX_ROBOTS = 8
+"""The most robots in `robots`: a 0.1 m box has room for few grasps, and each robot adds a
+plant, two cylinders and their loggers."""
+MAX_LOG_SAMPLES = 100_000
+"""The most logged samples one run may take (duration / log_period): a 100 s run logged every
+millisecond; each sample holds every robot's state, strokes, pressures and grasp forces."""
+PLANE_EXTENT = 5.0
+"""[m] |x|, |y| bound of every position in {S} (path, bases): ManGo reaches 0.8 m, so a few
+metres covers any layout of a few robots."""
 
 
 def mango_scenario_plant_config() -> MultibodyPlantConfig:
@@ -51,15 +61,28 @@ def _finite_list(name: str, value, size: int, unit: str) -> None:
 class MangoPathConfig:
     """The body's straight-line motion in {S} (Appendix 1's cubic, `BodyPath`)."""
 
-    start: list[float] = field(default_factory=lambda: list(APPENDIX1_START_XY))
+    start: list[float] = quantity(
+        unit="m",
+        at_least=-PLANE_EXTENT,
+        at_most=PLANE_EXTENT,
+        noun="coordinate",
+        default_factory=lambda: list(APPENDIX1_START_XY),
+    )
     """Body centre (x, y) at the start [m] (Appendix 1: p_x(0) = −0.545, p_y(0) = 0.175)."""
-    travel: list[float] = field(default_factory=lambda: [APPENDIX1_TRAVEL] * 2)
+    travel: list[float] = quantity(
+        unit="m",
+        at_least=-2 * PLANE_EXTENT,
+        at_most=2 * PLANE_EXTENT,
+        noun="displacement",
+        default_factory=lambda: [APPENDIX1_TRAVEL] * 2,
+    )
     """Displacement (Δx, Δy) [m] (Appendix 1: 0.37 m along each axis)."""
-    duration: float = quantity(5.0, "s", above=0.0, at_most=60.0, noun="time")
-    """Time of the move [s] (Appendix 1: the cubic stops at t = 5 s)."""
+    duration: float = quantity(5.0, "s", at_least=0.1, at_most=60.0, noun="time")
+    """Time of the move [s] (Appendix 1: the cubic stops at t = 5 s); the start's
+    acceleration 6·travel/T² grows without bound as T → 0 (220 m/s² at 0.1 s)."""
     start_time: float = quantity(0.0, "s", at_least=0.0, at_most=60.0, noun="time")
     """Rest before the move starts [s]."""
-    yaw: float = quantity(-45.0, "deg", noun="angle")
+    yaw: float = quantity(-45.0, "deg", at_least=-360.0, at_most=360.0, noun="angle")
     """The set orientation of the body frame G about z [deg] (ours: G's x axis normal to the
     path, so the two grasps face the two robots; the text shows it only in Fig. 2.11)."""
     lift: float = quantity(0.0, "m", at_least=0.0, at_most=0.06, noun="height")
@@ -79,16 +102,47 @@ class MangoRobotConfig:
     base: Transform = field(default_factory=Transform)
     """X_SB in {S} as Drake's schema Transform, the base on the work plane:
     `translation: [x, y, 0]` [m], `rotation: !Rpy {deg: [0, 0, yaw]}`."""
-    grasp: list[float] = field(default_factory=lambda: [0.05, 0.0, 0.0])
-    """The grasp point ^G r_i in the body frame G [m] (G at the box's centre)."""
-    elbow: int = 1
+    grasp: list[float] = quantity(
+        unit="m",
+        at_least=-0.5,
+        at_most=0.5,
+        noun="offset",
+        default_factory=lambda: [0.05, 0.0, 0.0],
+    )
+    """The grasp point ^G r_i in the body frame G [m] (G at the box's centre): within half a
+    metre of a 0.1 m box."""
+    elbow: int = quantity(1, at_least=-1, at_most=1, integer=True)
     """The sign of (23): +1 the as-built arm (θ2 ≥ 0), −1 its mirror image."""
 
     def validate(self, index: int) -> None:
-        planar_pose_of(f"robots[{index}].base", self.base)
-        _finite_list(f"robots[{index}].grasp", self.grasp, 3, "m")
+        key = f"robots[{index}]"
+        # Before check_fields: its "an integer in [-1, 1]" would hide that 0 is no elbow.
         if self.elbow not in (1, -1) or isinstance(self.elbow, bool):
-            raise bad_value(f"robots[{index}].elbow", self.elbow, "+1 or −1")
+            raise bad_value(f"{key}.elbow", self.elbow, "+1 or −1")
+        check_fields(self, f"{key}.")
+        X = planar_pose_of(f"{key}.base", self.base)
+        xy = X.translation()[:2]
+        if not np.all(np.abs(xy) <= PLANE_EXTENT):
+            raise bad_value(
+                f"{key}.base.translation",
+                X.translation().tolist(),
+                f"[x, y, 0] with |x|, |y| ≤ {PLANE_EXTENT:g} m",
+            )
+        yaw = _base_yaw_deg(self.base)
+        if yaw is not None and not abs(yaw) <= 360.0:
+            raise bad_value(f"{key}.base.rotation", yaw, "a yaw in [-360, 360] deg")
+        _finite_list(f"{key}.grasp", self.grasp, 3, "m")
+
+
+def _base_yaw_deg(base: Transform) -> float | None:
+    """The yaw a base's rotation is written with [deg] (!Rpy's third angle, !AngleAxis's
+    angle), or None for the identity."""
+    value = base.rotation.value
+    if isinstance(value, Rotation.Rpy):
+        return float(value.deg[2])
+    if isinstance(value, Rotation.AngleAxis):
+        return float(value.angle_deg)
+    return None
 
 
 @dataclass
@@ -98,11 +152,19 @@ class IdealDriveConfig:
     Stiff enough to track the plan to ~0.1 mrad (tests/test_grasp_forces.py uses the same)."""
 
     kp: list[float] = quantity(
-        unit="N·m/rad", above=0.0, noun="gain", default_factory=lambda: [2000.0, 2000.0]
+        unit="N·m/rad",
+        at_least=1.0,
+        at_most=1.0e6,
+        noun="gain",
+        default_factory=lambda: [2000.0, 2000.0],
     )
     """Stiffness of θ1, θ2 [N·m/rad]."""
     kd: list[float] = quantity(
-        unit="N·m·s/rad", at_least=0.0, noun="gain", default_factory=lambda: [40.0, 40.0]
+        unit="N·m·s/rad",
+        at_least=0.0,
+        at_most=1.0e4,
+        noun="gain",
+        default_factory=lambda: [40.0, 40.0],
     )
     """Damping of θ1, θ2 [N·m·s/rad]."""
 
@@ -119,9 +181,9 @@ class ZServoConfig:
     body stays in the work plane. Ours is a position servo, a PD on d3 (SAP's implicit PD)
     with the rod's weight (links 3–4) as feedforward, under both drive kinds."""
 
-    kp: float = quantity(2.0e4, "N/m", above=0.0, noun="stiffness")
+    kp: float = quantity(2.0e4, "N/m", at_least=100.0, at_most=1.0e7, noun="stiffness")
     """Stiffness [N/m]: the box's half weight (2.9 N) sags a held gripper by 0.15 mm."""
-    kd: float = quantity(400.0, "N·s/m", at_least=0.0, noun="damping")
+    kd: float = quantity(400.0, "N·s/m", at_least=0.0, at_most=1.0e5, noun="damping")
     """Damping [N·s/m]."""
     gravity_feedforward: bool = True
     """Add the weight of links 3–4 to the d3 actuator (the box's share is left to the PD)."""
@@ -168,7 +230,7 @@ class MangoScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: float | None = quantity(None, "s", above=0.0, at_most=120.0, noun="time")
+    duration: float | None = quantity(None, "s", at_least=1e-3, at_most=120.0, noun="time")
     """Simulated time [s]; None = the move's end plus `settle_time`."""
     settle_time: float = quantity(0.5, "s", at_least=0.0, at_most=60.0, noun="time")
     """Time simulated after the move ends when `duration` is None [s]."""
@@ -183,16 +245,17 @@ class MangoScenario:
     unsampled (`workbench.mango_model.mango_plant_config`)."""
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     """Drake's Simulator settings."""
-    log_period: float = 0.01
-    """Sampling period of the logged signals [s], a whole multiple of time_step. (The plant's
-    output ports are unsampled, `mango_plant_config`: a log between two steps would solve a
-    step from the held state at a later time, forces that no step applies, at the cost of an
-    extra solve.)"""
-    gravity: float = quantity(9.81, "m/s²", at_least=0.0)
+    log_period: float = quantity(0.01, "s", above=0.0, at_most=1.0, noun="period")
+    """Sampling period of the logged signals [s], a whole multiple of time_step, at most
+    `MAX_LOG_SAMPLES` over the run. (The plant's output ports are unsampled,
+    `mango_plant_config`: a log between two steps would solve a step from the held state at a
+    later time, forces that no step applies, at the cost of an extra solve.)"""
+    gravity: float = quantity(9.81, "m/s²", at_least=0.0, at_most=100.0, noun="gravity")
     """Gravity along −z [m/s²]."""
     path: MangoPathConfig = field(default_factory=MangoPathConfig)
     robots: list[MangoRobotConfig] = field(default_factory=list)
-    """The robots; empty = Appendix 1's two (`appendix1_bases`, `appendix1_grasps`)."""
+    """The robots (at most `MAX_ROBOTS`); empty = Appendix 1's two (`appendix1_bases`,
+    `appendix1_grasps`)."""
     drive: MangoDriveConfig = field(default_factory=MangoDriveConfig)
 
     def validate(self) -> None:
@@ -204,7 +267,7 @@ class MangoScenario:
             why_ports="the drive's update must read the state the plant's step starts from",
         )
         check_simulator_config(self.simulator)
-        if not (self.log_period <= 1.0 and whole_steps(self.log_period, self.time_step)):
+        if not whole_steps(self.log_period, self.time_step):
             raise bad_value(
                 "log_period",
                 self.log_period,
@@ -212,8 +275,19 @@ class MangoScenario:
                 "(set the two together)",
             )
         self.path.validate()
+        samples = self.sim_duration / self.log_period
+        if samples > MAX_LOG_SAMPLES:
+            raise bad_value(
+                "log_period",
+                self.log_period,
+                f"at least {self.sim_duration / MAX_LOG_SAMPLES:.3g} s: {self.sim_duration:g} s "
+                f"in at most {MAX_LOG_SAMPLES:,} samples (and a whole multiple of "
+                "plant.time_step)",
+            )
         if len(self.robots) == 1:
             raise bad_value("robots", "1 robot", "at least two (or empty for Appendix 1's two)")
+        if len(self.robots) > MAX_ROBOTS:
+            raise bad_value("robots", f"{len(self.robots)} robots", f"at most {MAX_ROBOTS}")
         for i, robot in enumerate(self.robots):
             robot.validate(i)
         self.drive.validate()
@@ -255,6 +329,9 @@ class MangoScenario:
 __all__ = [
     "CONTACT_APPROXIMATIONS",
     "DRIVE_KINDS",
+    "MAX_LOG_SAMPLES",
+    "MAX_ROBOTS",
+    "PLANE_EXTENT",
     "IdealDriveConfig",
     "MangoDriveConfig",
     "MangoPathConfig",

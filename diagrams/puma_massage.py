@@ -29,7 +29,7 @@ from workbench.diagrams.puma_controllers import (
     MakePumaControllers,
     PumaControllers,
 )
-from workbench.diagrams.puma_monitors import MakePumaMonitors, PumaMonitors
+from workbench.diagrams.puma_monitors import DRIVE_HOLD, MakePumaMonitors, PumaMonitors
 from workbench.diagrams.puma_scenario import PumaScenario
 from workbench.diagrams.puma_station import MakePumaStation, PlanPumaPath, PumaStation
 from workbench.force_metrics import relative_force_error
@@ -67,8 +67,16 @@ class PumaMassageDiagram:
         return self.monitors.loggers
 
     def CreateInitialContext(self):
-        """The Diagram's default context: the arm at rest on the path's first sample."""
-        return self.diagram.CreateDefaultContext()
+        """The Diagram's default context: the arm at rest on the path's first sample, and the
+        drive monitor's hold latched to the programme's first desired state (a hold at zero
+        would log the PD torque of a zero programme at t = 0, some 1e6 N·m)."""
+        context = self.diagram.CreateDefaultContext()
+        monitors = self.monitors.diagram
+        if monitors.HasSubsystemNamed(DRIVE_HOLD):
+            hold = monitors.GetSubsystemByName(DRIVE_HOLD)
+            hold_context = hold.GetMyMutableContextFromRoot(context)
+            hold.SetVectorState(hold_context, hold.get_input_port().Eval(hold_context))
+        return context
 
 
 def _AddStationAndControllers(

@@ -34,6 +34,9 @@ INPUTS = {
 }
 """The monitors' vector inputs (None: the size of the station's port)."""
 
+DRIVE_HOLD = "drive.desired_state_hold"
+"""The drive monitor's zero-order hold of the programme (`AddDriveMonitor` names it so)."""
+
 
 @dataclass
 class PumaMonitors:
@@ -87,4 +90,4 @@ def MakePumaMonitors(scenario: PumaScenario, station: PumaStation) -> PumaMonito
     return PumaMonitors(diagram, loggers)
 
 
-__all__ = ["MakePumaMonitors", "PumaMonitors"]
+__all__ = ["DRIVE_HOLD", "MakePumaMonitors", "PumaMonitors"]

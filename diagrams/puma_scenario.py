@@ -1,6 +1,5 @@
 """The typed scenario of chapter 1: a PUMA 560 with the massage tool on compliant tissue."""
 
-import math
 from dataclasses import dataclass, field
 
 from workbench.contact.config import ContactConfig
@@ -14,10 +13,18 @@ from workbench.drake_configs import (
 )
 from workbench.errors import bad_value
 from workbench.fields import check_fields, quantity
-from workbench.planning.surface_paths import SurfacePathConfig
+from workbench.planning.surface_paths import SurfacePathConfig, make_surface
 from workbench.systems.drive import DriveConfig
 
 SWITCH_MODES = ("contact", "schedule")
+
+TIME_LIMIT = 3600.0
+"""The longest duration or switch time [s]: an hour of simulated massage."""
+
+MAX_LOG_SAMPLES = 500_000
+"""The most samples of the run's loggers (duration / log_period): ≈ 50 values each, so at most
+≈ 200 MB of logs and ≈ 50 s of Python monitor evaluations (0.1 ms a sample). An hour's run
+(TIME_LIMIT) logs 360,000 at the default 10 ms."""
 
 
 def puma_plant_config() -> MultibodyPlantConfig:
@@ -43,11 +50,11 @@ class ToolJointConfig:
     way). Force mode moves it within [0, stroke] under law (14).
     """
 
-    stroke: float = quantity(0.03, "m", above=0.0, at_most=0.1, noun="travel")
+    stroke: float = quantity(0.03, "m", at_least=0.001, at_most=0.1, noun="travel")
     """Travel from the retracted stop [m]."""
-    preload: float = quantity(30.0, "N", above=0.0, noun="force")
+    preload: float = quantity(30.0, "N", at_least=1.0, at_most=1e4, noun="force")
     """Force holding the tool on its stop in position mode [N] (more than its 3.7 N weight)."""
-    standoff: float = 0.01
+    standoff: float = quantity(0.01, "m", at_least=0.0, below=0.1, noun="extension")
     """Under force control, the extension at which the arm's programme puts the tip on the
     path [m]: room to retract and to extend around it."""
 
@@ -73,20 +80,24 @@ class ForceControlConfig:
 
     enabled: bool = False
     """False: pure position control, the tool joint locked for the whole run."""
-    desired_force: float = quantity(20.0, "N", above=0.0, noun="force")
+    desired_force: float = quantity(20.0, "N", at_least=0.01, at_most=1e4, noun="force")
     """f_d [N] (1.2.9: 20 N)."""
-    k_pf: float = quantity(2500.0, "1/s²", above=0.0, noun="gain")
+    # The study puma-force-gains sweeps 100–40000; 1e8 is a loop at 10⁴ rad/s, far past what
+    # a 1 ms step can follow, still a finite law.
+    k_pf: float = quantity(2500.0, "1/s²", at_least=1e-3, at_most=1e8, noun="gain")
     """Force loop gain k_pf [1/s²]; the loop's natural frequency is √k_pf (eq. 13). The text
     found its gains numerically without printing them; see study puma-force-gains."""
-    k_vf: float | None = quantity(None, "1/s", at_least=0.0, noun="gain")
+    k_vf: float | None = quantity(None, "1/s", at_least=0.0, at_most=1e6, noun="gain")
     """Force loop damping k_vf [1/s]; None = critical damping 2√k_pf."""
-    environment_stiffness: float | None = quantity(None, "N/m", above=0.0, noun="stiffness")
+    environment_stiffness: float | None = quantity(
+        None, "N/m", at_least=1.0, at_most=1e8, noun="stiffness"
+    )
     """k_p of (14) [N/m]; None = the contact model's c."""
     switch: str = "schedule"
     """When S, S′ switch to force mode: "schedule" or "contact" (first contact)."""
-    switch_time: float = quantity(0.0, "s", at_least=0.0, noun="time")
+    switch_time: float = quantity(0.0, "s", at_least=0.0, at_most=TIME_LIMIT, noun="time")
     """Switch time for switch = "schedule" [s]."""
-    contact_threshold: float = quantity(1.0, "N", above=0.0, noun="force")
+    contact_threshold: float = quantity(1.0, "N", at_least=1e-3, at_most=1e4, noun="force")
     """Normal force that counts as first contact [N]."""
     velocity_sensor: str = "tool"
     """ẋ of (14): "tool" — the tool's own velocity along the normal, what a sensor on the tool
@@ -119,8 +130,8 @@ class BreathingConfig:
 
     amplitude: float = quantity(0.0, "m", at_least=0.0, at_most=0.02, noun="amplitude")
     """Amplitude [m]; 0 = the tissue stands still."""
-    frequency: float = quantity(0.25, "Hz", above=0.0, noun="rate")
-    """Breathing rate [Hz] (≈ 15 breaths a minute)."""
+    frequency: float = quantity(0.25, "Hz", at_least=1e-3, at_most=10.0, noun="rate")
+    """Breathing rate [Hz] (≈ 15 breaths a minute; the study puma-breathing sweeps 0.1–0.5)."""
 
     def validate(self) -> None:
         check_fields(self, "breathing.")
@@ -132,7 +143,7 @@ class PumaScenario:
 
     description: str = ""
     """One line shown by `workbench list`."""
-    duration: float | None = quantity(None, "s", above=0.0, noun="time")
+    duration: float | None = quantity(None, "s", at_least=1e-3, at_most=TIME_LIMIT, noun="time")
     """Simulated time [s]; None = the path's own duration."""
     plant: MultibodyPlantConfig = field(default_factory=puma_plant_config)
     """Drake's plant settings: a discrete step (`plant.time_step` [s], 1 ms by default) solved
@@ -140,9 +151,10 @@ class PumaScenario:
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     """Drake's Simulator settings (`simulator.target_realtime_rate=1` runs at wall-clock pace
     for watching in Meshcat)."""
-    gravity: float = quantity(9.81, "m/s²", at_least=0.0)
+    # From a small asteroid's to ten times the Earth's.
+    gravity: float = quantity(9.81, "m/s²", at_least=0.1, at_most=100.0, noun="gravity")
     """Gravity along −z [m/s²]."""
-    log_period: float = 0.01
+    log_period: float = quantity(0.01, "s", at_least=1e-5, at_most=1.0, noun="period")
     """Sampling period of the logged signals [s]. Each sample evaluates the Python monitor
     and sensor systems (≈ 0.1 ms), so 100 Hz keeps them near 10 % of a run's cost
     (benchmarks/bench_puma_diagram.py)."""
@@ -171,14 +183,22 @@ class PumaScenario:
             "the loop is algebraic",
         )
         check_simulator_config(self.simulator)
-        if not (math.isfinite(self.log_period) and self.time_step <= self.log_period <= 1.0):
+        if not self.time_step <= self.log_period:
             raise bad_value(
                 "log_period",
                 self.log_period,
                 f"a period in [plant.time_step = {self.time_step}, 1] s",
             )
         self.path.validate()
-        self.contact.validate()
+        samples = self.sim_duration / self.log_period
+        if samples > MAX_LOG_SAMPLES:
+            raise bad_value(
+                "log_period",
+                self.log_period,
+                f"a period giving at most {MAX_LOG_SAMPLES:,} log samples over the run's "
+                f"{self.sim_duration:g} s (this one: {samples:,.0f}); a longer period",
+            )
+        self.contact.validate(make_surface(self.path.surface))
         self.drive.validate()
         self.tool.validate()
         self.breathing.validate()

@@ -22,7 +22,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.clearance import centerline_clearance
 from workbench.diagrams.snake_scenario import SnakeScenario
-from workbench.errors import bad_value
+from workbench.errors import WorkbenchInputError, bad_value
 from workbench.kinematics.snake import FtlMotion, follow_the_leader_rates
 from workbench.planning.tangent_arc import TangentArcPath, plan_path
 from workbench.planning.time_laws import quintic_blend
@@ -98,6 +98,17 @@ def _load_tunnel(scenario: SnakeScenario) -> TunnelConfig:
 
 
 def _plan_geometry(scenario: SnakeScenario, tunnel: TunnelConfig):
+    """(path, s_start, s_mouth, s_end, folded): `_plan_geometry_of`, with the planner's
+    "radius" named by the scenario's key."""
+    try:
+        return _plan_geometry_of(scenario, tunnel)
+    except WorkbenchInputError as e:
+        if str(e).startswith("radius = "):
+            raise WorkbenchInputError(f"path.{e}") from None
+        raise
+
+
+def _plan_geometry_of(scenario: SnakeScenario, tunnel: TunnelConfig):
     """(path, s_start, s_mouth, s_end, folded): the one place that picks the folding path
     (when workbench.planning.folding exists and path.fold) or the straight lead-in."""
     lengths = scenario.arm.lengths()

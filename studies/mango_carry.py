@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.diagrams import get_scenario
 from workbench.kinematics import mango
 from workbench.mango_metrics import (
@@ -193,22 +193,26 @@ def _plots(folder: Path, cases) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from workbench.plotting import OVER, UNDER, save_figure
+
     case, scenario, r, carry = cases[0]
     label = _label(scenario)
     fig, axes = plt.subplots(2, 2, figsize=(12, 8))
+    # The plan is tracked to a fraction of a millimetre: dashed on top of a wide translucent
+    # simulated curve, or the one would hide the other.
     ax = axes[0, 0]
     for k, name in enumerate(("x", "y")):
-        ax.plot(r.t, r.box_pose[:, k], f"C{k}", label=f"{name} (simulated)")
-        ax.plot(r.t, r.box_pose_planned[:, k], f"C{k}--", lw=1, label=f"{name} (planned)")
+        ax.plot(r.t, r.box_pose[:, k], f"C{k}", label=f"{name} (simulated)", **UNDER)
+        ax.plot(r.t, r.box_pose_planned[:, k], f"C{k}", label=f"{name} (planned)", **OVER)
     ax.set_ylabel("body centre [m]")
     ax = axes[0, 1]
-    ax.plot(r.t, np.degrees(r.box_pose[:, 3]), "C2", label="simulated")
-    ax.plot(r.t, np.degrees(r.box_pose_planned[:, 3]), "k--", lw=1, label="set orientation")
+    ax.plot(r.t, np.degrees(r.box_pose[:, 3]), "C2", label="simulated", **UNDER)
+    ax.plot(r.t, np.degrees(r.box_pose_planned[:, 3]), "k", label="set orientation", **OVER)
     ax.set_ylabel("body angle [deg]")
     ax = axes[1, 0]
     for j in range(2):
-        ax.plot(r.t, r.strokes[0, :, j] * 1e3, f"C{j}", label=f"q{j + 1} (simulated)")
-        ax.plot(r.t, r.strokes_planned[0, :, j] * 1e3, f"C{j}--", lw=1, label=f"q{j + 1}*")
+        ax.plot(r.t, r.strokes[0, :, j] * 1e3, f"C{j}", label=f"q{j + 1} (simulated)", **UNDER)
+        ax.plot(r.t, r.strokes_planned[0, :, j] * 1e3, f"C{j}", label=f"q{j + 1}*", **OVER)
     ax.set_ylabel(f"{r.robot_names[0]} strokes [mm]")
     ax = axes[1, 1]
     for j in range(2):
@@ -219,9 +223,7 @@ def _plots(folder: Path, cases) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(f"Body centre, angle, strokes and speeds (cf. Fig. 2.12) — {label}", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(folder / "body_and_strokes.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "body_and_strokes.png")
 
     for i, name in enumerate(r.robot_names):
         fig, axes = plt.subplots(1, 2, figsize=(12, 4))
@@ -244,11 +246,11 @@ def _plots(folder: Path, cases) -> None:
             f"(cf. Fig. 2.{13 + i if i < 2 else 13})",
             fontsize=10,
         )
-        fig.tight_layout()
-        fig.savefig(folder / f"grasp_forces_{name}.png", dpi=110)
-        plt.close(fig)
+        save_figure(fig, folder / f"grasp_forces_{name}.png")
 
-    fig, axes = plt.subplots(len(cases), 2, figsize=(12, 2.6 * len(cases)), sharex=True)
+    fig, axes = plt.subplots(
+        len(cases), 2, figsize=(12, 2.6 * len(cases) + 0.4), sharex=True, squeeze=False
+    )
     for c, (_, scenario_i, r_i, carry_i) in enumerate(cases):
         frames = grasp_forces_by_frame(r_i, carry_i)
         for col, frame in enumerate(("S", "G")):
@@ -256,14 +258,16 @@ def _plots(folder: Path, cases) -> None:
             for i, name in enumerate(r_i.robot_names):
                 ax.plot(r_i.t[1:], frames[frame][i, 1:, 0], f"C{i}", label=f"{name}")
             ax.set_title(f"{_label(scenario_i)}: f_x in {{{frame}}}", fontsize=9)
-            ax.set_ylabel("[N]")
+            ax.set_ylabel(f"f_x in {{{frame}}} [N]")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(folder / "ox_forces_cases.png", dpi=110)
-    plt.close(fig)
+    fig.suptitle(
+        "Grasp force along Ox of {S} and of the box frame {G}, every case",
+        fontsize=10,
+    )
+    save_figure(fig, folder / "ox_forces_cases.png")
 
 
 def _label(scenario) -> str:
@@ -272,75 +276,146 @@ def _label(scenario) -> str:
 
 
 def claims(summary: dict) -> list[ClaimResult]:
-    """C5 from the four cases (module docstring)."""
+    """C5 from the four cases (module docstring): the motion and the forces, each its verdict."""
+    return [_claim_c5_motion(summary), _claim_c5_forces(summary)]
+
+
+def _claim_c5_motion(summary: dict) -> ClaimResult:
     cases = summary["cases"]
-    parts, matches = [], []
+    judged = "ideal_table" if "ideal_table" in cases else next(iter(cases))
+    tr = cases[judged]["metrics"]["tracking_during_move"]
+    checks = [
+        Check(
+            judged,
+            "largest box centre error during the move",
+            tr["max_position_error_m"] * 1e3,
+            "<=",
+            POSITION_BOUND * 1e3,
+            "mm",
+        ),
+        Check(
+            judged,
+            "largest box yaw error during the move",
+            float(np.degrees(tr["max_yaw_error_rad"])),
+            "<=",
+            float(np.degrees(YAW_BOUND)),
+            "°",
+        ),
+    ]
+    parts = []
     for case, data in cases.items():
         m = data["metrics"]
-        tr = m["tracking_during_move"]
-        f = m["grasp_forces_N"]
+        t = m["tracking_during_move"]
+        text = (
+            f"{case}: box within {t['max_position_error_m'] * 1e3:.2f} mm and "
+            f"{np.degrees(t['max_yaw_error_rad']):.2f}° of its plan"
+        )
+        if m["air"]:
+            text += f", air {m['air']['supplied_normal_litres']:.2f} Nl"
+        parts.append(text)
+    ours = (
+        f"box within {tr['max_position_error_m'] * 1e3:.2f} mm, "
+        f"{np.degrees(tr['max_yaw_error_rad']):.2f}° of its plan ({_case_words(judged)})"
+    )
+    pneumatic = cases.get("pneumatic_table")
+    if judged != "pneumatic_table" and pneumatic is not None:
+        p = pneumatic["metrics"]["tracking_during_move"]
+        ours += (
+            f"; pneumatic {p['max_position_error_m'] * 1e3:.2f} mm, "
+            f"{np.degrees(p['max_yaw_error_rad']):.2f}°"
+        )
+    return ClaimResult(
+        claim="C5 motion",
+        ours=ours,
+        criterion=f"The ideal drive on the table (case {judged}) keeps the box within "
+        f"{POSITION_BOUND * 1e3:g} mm of its planned centre and {np.degrees(YAW_BOUND):g}° of "
+        "its set yaw during the move; the other cases are reported, not judged.",
+        checks=checks,
+        detail="; ".join(parts) + ".",
+        links=[f"{NAME}/body_and_strokes.png", f"{NAME}/summary.json"],
+        note="Judged on the ideal drive because the text does not model the drive; the "
+        "pneumatic drive's stroke errors (a few tenths of a millimetre, ×11 at the box) show "
+        "in the pneumatic cases' larger box errors.",
+    )
+
+
+def _claim_c5_forces(summary: dict) -> ClaimResult:
+    cases = summary["cases"]
+    band = (TEXT_PEAK_OX * (1 - PEAK_TOLERANCE), TEXT_PEAK_OX * (1 + PEAK_TOLERANCE))
+    checks, parts, matches = [], [], []
+    mirrored = {"S": 0, "G": 0}
+    largest = 0.0
+    for case, data in cases.items():
+        f = data["metrics"]["grasp_forces_N"]
         names = sorted({k.split("_")[0] for k in f})
         peaks = {
             frame: [f[f"{n}_{frame}_x"]["start_peak"]["value"] for n in names]
             for frame in ("S", "G")
         }
-        whole = ", ".join(f"{abs(f[n + '_S_x']['peak']['value']):.2f}" for n in names)
-        text = (
-            f"{case}: box within {tr['max_position_error_m'] * 1e3:.2f} mm and "
-            f"{np.degrees(tr['max_yaw_error_rad']):.2f}° of its plan; start peaks along Ox "
-            f"{', '.join(f'{v:+.2f}' for v in peaks['S'])} N in {{S}}, along x_G "
-            f"{', '.join(f'{v:+.2f}' for v in peaks['G'])} N; whole-run |f_x| peaks "
-            f"{whole} N"
-        )
-        if m["air"]:
-            text += f"; air {m['air']['supplied_normal_litres']:.2f} Nl"
-        parts.append(text)
         for frame, values in peaks.items():
-            opposite = len(values) == 2 and values[0] * values[1] < 0
-            near = all(abs(abs(v) - TEXT_PEAK_OX) <= PEAK_TOLERANCE * TEXT_PEAK_OX for v in values)
-            if opposite and near:
-                matches.append(f"{case} in {{{frame}}}")
-    ideal = cases.get("ideal_table", next(iter(cases.values())))["metrics"]["tracking_during_move"]
-    moves = (
-        ideal["max_position_error_m"] <= POSITION_BOUND and ideal["max_yaw_error_rad"] <= YAW_BOUND
-    )
+            where = f"{case} in {{{frame}}}"
+            # Opposite signs are the text's "mirror images"; NaN (one robot) fails the check.
+            product = values[0] * values[1] if len(values) == 2 else float("nan")
+            frame_checks = [
+                Check(
+                    where, f"{' · '.join(names)} start peaks f_x (product)", product, "<", 0.0, "N²"
+                )
+            ] + [
+                Check(where, f"{n} start peak |f_x|", abs(v), "in", band, "N")
+                for n, v in zip(names, values)
+            ]
+            checks += frame_checks
+            mirrored[frame] += frame_checks[0].passed
+            largest = max(largest, *(abs(v) for v in values))
+            if all(c.passed for c in frame_checks):
+                matches.append(where)
+        whole = ", ".join(f"{abs(f[n + '_S_x']['peak']['value']):.2f}" for n in names)
+        parts.append(
+            f"{case}: start peaks along Ox {', '.join(f'{v:+.2f}' for v in peaks['S'])} N in "
+            f"{{S}}, along x_G {', '.join(f'{v:+.2f}' for v in peaks['G'])} N; whole-run "
+            f"|f_x| peaks {whole} N"
+        )
     closed = summary["closed_forms"]
     parts.append(
         f"m·a(0) = {closed['inertial_force_start_N'][0]:.3f} N per axis, "
         f"μ·m·g = {closed['sliding_friction_N']:.2f} N"
     )
     parts.append(
-        "a ±1.6 N mirrored start peak reproduced by: "
+        f"a ±{TEXT_PEAK_OX:g} N mirrored start peak reproduced by: "
         + (", ".join(matches) if matches else "no case")
     )
-    return [
-        ClaimResult(
-            claim="C5",
-            ours="; ".join(parts),
-            holds=bool(moves and matches),
-            links=[
-                f"{NAME}/body_and_strokes.png",
-                f"{NAME}/ox_forces_cases.png",
-                f"{NAME}/grasp_forces_mango1.png",
-                f"{NAME}/grasp_forces_mango2.png",
-                f"{NAME}/summary.json",
-            ],
-            note="The motion part is judged on the ideal drive on the table (the text does "
-            "not model the drive), within "
-            f"{POSITION_BOUND * 1e3:g} mm and {np.degrees(YAW_BOUND):g}°. The forces: "
-            "with the box lifted the grasps carry only m·a plus the internal force the two "
-            "servos exert on each other through the closed chain (whole-run peaks 0.09–0.16 N), "
-            "far below 1.6 N; "
-            "on the table the two grasps together pull the sliding friction μ·m·g along the path "
-            "(not in equal shares: the start peaks along Ox differ by 0.7–0.8 N), and their "
-            "components along the grasp line x_G are equal and opposite (an internal squeeze: "
-            "'mirror images of opposite sign'), whereas along Ox of {S} both robots pull the "
-            "same way. The pneumatic drive's stroke errors (a few tenths of a millimetre with the "
-            "stroke controller's seal-friction feedforward and integral action, ×11 at the "
-            "box) add an internal fight between the robots that shows in the whole-run peaks, "
-            "not at the start.",
-        )
-    ]
+    n = len(cases)
+    return ClaimResult(
+        claim="C5 forces",
+        ours=f"start |f_x| ≤ {largest:.2f} N (text {TEXT_PEAK_OX:g} N); opposite signs along x_G "
+        f"in {mirrored['G']}/{n} cases, along Ox of {{S}} in {mirrored['S']}/{n}",
+        criterion=f"Per case and frame ({{S}} and the box frame G), the two robots' start peaks "
+        f"of f_x (first {summary['start_window_s']:g} s of the move) have opposite signs and "
+        f"each lies within ±{PEAK_TOLERANCE:.0%} of {TEXT_PEAK_OX:g} N.",
+        checks=checks,
+        detail="; ".join(parts) + ".",
+        links=[
+            f"{NAME}/ox_forces_cases.png",
+            f"{NAME}/grasp_forces_mango1.png",
+            f"{NAME}/grasp_forces_mango2.png",
+            f"{NAME}/summary.json",
+        ],
+        note="With the box lifted the grasps carry only m·a plus the internal force the two "
+        "servos exert on each other through the closed chain (whole-run peaks 0.09–0.16 N), "
+        "far below 1.6 N; on the table the two grasps together pull the sliding friction "
+        "μ·m·g along the path (not in equal shares: the start peaks along Ox differ by "
+        "0.7–0.8 N), and their components along the grasp line x_G are equal and opposite (an "
+        "internal squeeze: 'mirror images of opposite sign'), whereas along Ox of {S} both "
+        "robots pull the same way. The pneumatic drive's stroke errors (a few tenths of a "
+        "millimetre with the stroke controller's seal-friction feedforward and integral "
+        "action, ×11 at the box) add an internal fight between the robots that shows in the "
+        "whole-run peaks, not at the start.",
+    )
+
+
+def _case_words(case: str) -> str:
+    drive, _, where = case.partition("_")
+    return f"{drive} drive, {where}" if where else case
 
 
 STUDY = Study(

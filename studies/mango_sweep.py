@@ -156,63 +156,65 @@ def _plots(folder: Path, rows: list[dict]) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from workbench.plotting import factor_styles, figure_legend, plain_log_ticks, save_figure
+
     durations = sorted({r["duration"] for r in rows})
     supplies = sorted({r["supply_gauge"] for r in rows})
     scales = sorted({r["gain_scale"] for r in rows})
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for n, (d, p) in enumerate((d, p) for d in durations for p in supplies):
-        sel = sorted(
-            (r for r in rows if r["duration"] == d and r["supply_gauge"] == p),
-            key=lambda r: r["gain_scale"],
-        )
-        label = f"T = {d:g} s, p_s = {p / 1e5:g} bar"
-        axes[0].plot(
-            [r["gain_scale"] for r in sel],
-            [r["max_position_error_mm"] for r in sel],
-            "o-",
-            color=f"C{n % 10}",
-            label=label,
-        )
-        axes[1].plot(
-            [r["gain_scale"] for r in sel],
-            [r["max_yaw_error_deg"] for r in sel],
-            "o-",
-            color=f"C{n % 10}",
-            label=label,
-        )
+    # Up to 4 × 3 series: the duration (or gain) by colour, the supply pressure by marker and
+    # line style; open markers, as the supply pressures' points nearly coincide. Supply in
+    # the outer loop: the legend's columns are then the supply pressures.
+    styles = factor_styles(len(durations), len(supplies))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), layout="constrained")
+    for j, p in enumerate(supplies):
+        for i, d in enumerate(durations):
+            sel = sorted(
+                (r for r in rows if r["duration"] == d and r["supply_gauge"] == p),
+                key=lambda r: r["gain_scale"],
+            )
+            label = f"T = {d:g} s, p_s = {p / 1e5:g} bar"
+            for ax, key in zip(axes, ("max_position_error_mm", "max_yaw_error_deg")):
+                ax.plot(
+                    [r["gain_scale"] for r in sel],
+                    [r[key] for r in sel],
+                    label=label,
+                    **styles[i][j],
+                )
     axes[0].set_ylabel("max box position error [mm]")
     axes[1].set_ylabel("max box yaw error [deg]")
+    axes[0].set_title("a) box position", fontsize=10)
+    axes[1].set_title("b) box yaw", fontsize=10)
     for ax in axes:
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("stroke controller gain scale (× k_p, k_d)")
+        ax.set_xlabel("stroke controller gain scale (× k_p, k_d) [-]")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
+        plain_log_ticks(ax)
+        ax.set_xticks(scales)
+    figure_legend(fig, axes, ncols=len(supplies))
     fig.suptitle("Pneumatic carry: tracking against the controller gain", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(folder / "tracking_vs_gain.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "tracking_vs_gain.png")
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for n, (g, p) in enumerate((g, p) for g in scales for p in supplies):
-        sel = sorted(
-            (r for r in rows if r["gain_scale"] == g and r["supply_gauge"] == p),
-            key=lambda r: r["duration"],
-        )
-        ax.plot(
-            [r["duration"] for r in sel],
-            [r["peak_planar_force_N"] for r in sel],
-            "o-",
-            color=f"C{n % 10}",
-            label=f"gain × {g:g}, p_s = {p / 1e5:g} bar",
-        )
+    styles = factor_styles(len(scales), len(supplies), cmap="viridis" if len(scales) > 4 else None)
+    fig, ax = plt.subplots(figsize=(7.5, 5), layout="constrained")
+    for j, p in enumerate(supplies):
+        for i, g in enumerate(scales):
+            sel = sorted(
+                (r for r in rows if r["gain_scale"] == g and r["supply_gauge"] == p),
+                key=lambda r: r["duration"],
+            )
+            ax.plot(
+                [r["duration"] for r in sel],
+                [r["peak_planar_force_N"] for r in sel],
+                label=f"gain × {g:g}, p_s = {p / 1e5:g} bar",
+                **styles[i][j],
+            )
     ax.set_xlabel("move duration T [s]")
     ax.set_ylabel("peak planar grasp force [N]")
+    ax.set_title("Pneumatic carry: peak grasp force against the move's duration", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(folder / "force_vs_duration.png", dpi=110)
-    plt.close(fig)
+    ax.legend(fontsize=7, ncols=len(supplies) if len(rows) > 8 else 1)
+    save_figure(fig, folder / "force_vs_duration.png")
 
 
 def claims(summary: dict) -> list[ClaimResult]:

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from workbench import mango_workspace as ws
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.errors import bad_value
 from workbench.kinematics import mango
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
@@ -263,23 +263,91 @@ def _box(square: dict) -> str:
 
 
 def claims(summary: dict) -> list[ClaimResult]:
-    """C6: coverage within the 150 mm strokes (text's mount) and within the stated travel."""
+    """C6, split: the square against the stated 95°/130° travel, and against the 150 mm strokes."""
+    return [_claim_c6_travel(summary), _claim_c6_strokes(summary)]
+
+
+def _claim_c6_travel(summary: dict) -> ClaimResult:
     h = summary["headline"]
-    plus, travel = h["elbow+1"], h["travel"]["elbow+1"]
-    ranges = summary["joint_ranges_from_strokes"]
-    r1, r2 = np.asarray(ranges["elbow+1_deg"])
-    turned = h["turned_to_fit"]
-    stroke_ok = plus["all_covered"]
-    travel_ok = travel["fits"]
+    travel = h["travel"]["elbow+1"]
     span, margin = np.asarray(travel["span_deg"]), np.asarray(travel["margin_deg"])
+    stated = np.asarray(travel["travel_deg"])
+    case = f"{h['placement']}, elbow +1"
+    checks = [
+        Check(case, f"θ{j + 1} span the square needs", float(span[j]), "<=", float(stated[j]), "°")
+        for j in range(2)
+    ]
+    # A span over the reachable points alone would pass a square partly beyond r = 2l.
+    checks.append(
+        Check(
+            case,
+            "grid points beyond the arm's reach",
+            h["elbow+1"]["beyond_annulus_points"],
+            "==",
+            0,
+        )
+    )
+    mirror = np.asarray(h["travel"]["elbow-1"]["span_deg"])
+    return ClaimResult(
+        claim="C6 travel",
+        ours=f"the square needs θ1 over {span[0]:.2f}°, θ2 over {span[1]:.2f}° "
+        f"(≤ {stated[0]:g}°/{stated[1]:g}°; margins {margin[0]:.2f}°/{margin[1]:.2f}° each end)",
+        criterion="Every grid point of the square is within the arm's reach, and the arc of each "
+        "joint angle its IK needs (as-built arm, elbow +1) is no longer than the stated travel, "
+        "the travel placed freely on the arc.",
+        checks=checks,
+        detail=f"Square {h['placement']} = {_box(summary['parameters']['square_m'])}, as-built "
+        f"arm (elbow +1): θ1 over {span[0]:.2f}° (arc {_arc(travel, 0)}), θ2 over "
+        f"{span[1]:.2f}° (arc {_arc(travel, 1)}); with the travel centred on each arc the "
+        f"margins are {margin[0]:.2f}° / {margin[1]:.2f}° at each end; "
+        f"{h['elbow+1']['beyond_annulus_points']} of {h['elbow+1']['points']} grid points "
+        f"beyond the arm's reach. The mirror-image arm (elbow −1) needs {mirror[0]:.2f}° and "
+        f"{mirror[1]:.2f}°.",
+        links=[f"{NAME}/grid.csv", f"{NAME}/summary.json"],
+        note="Placed freely: the text states the travel, not where it starts; where the 0–150 mm "
+        "strokes of its mount put it is C6 strokes.",
+    )
+
+
+def _claim_c6_strokes(summary: dict) -> ClaimResult:
+    h = summary["headline"]
+    plus = h["elbow+1"]
+    r1, r2 = np.asarray(summary["joint_ranges_from_strokes"]["elbow+1_deg"])
+    turned = h["turned_to_fit"]
     lower = np.asarray(plus["joint_margin_lower_deg"])
-    ours = (
-        f"{'Partly' if travel_ok and not stroke_ok else ('Yes' if stroke_ok else 'No')}. "
+    least = np.asarray(plus["least_joint_margin_deg"])
+    case = f"{h['placement']}, elbow +1"
+    checks = [
+        Check(case, "covered fraction of the square's grid", plus["covered_fraction"], "==", 1.0),
+        *(
+            Check(
+                case, f"least θ{j + 1} margin to its stroke range", float(least[j]), ">=", 0.0, "°"
+            )
+            for j in range(2)
+        ),
+        # Turning the square about joint 1 moves no point nearer the base: this part is out of
+        # reach whatever the placement's angle.
+        Check(
+            f"{h['placement']}, any turn",
+            "fraction beyond the strokes' reach",
+            h["fraction_beyond_stroke_reach"],
+            "==",
+            0.0,
+        ),
+    ]
+    if turned is not None:
+        checks.append(
+            Check(
+                f"{h['placement']} turned by ψ = {turned['psi_deg']:.2f}°, elbow +1",
+                "covered fraction of the square's grid",
+                turned["covered_fraction"],
+                "==",
+                1.0,
+            )
+        )
+    detail = (
         f"Square {h['placement']} = {_box(summary['parameters']['square_m'])}, as-built arm "
         "(elbow +1). "
-        f"Travel: the square needs θ1 over {span[0]:.2f}° and θ2 over {span[1]:.2f}° "
-        f"({'fits' if travel_ok else 'does not fit'} 95°/130°, margins {margin[0]:.2f}° / "
-        f"{margin[1]:.2f}° each end when placed freely). "
         f"Strokes 0–150 mm with the text's a, b, m, n give θ1 ∈ [{r1[0]:.2f}°, {r1[1]:.2f}°] "
         f"({r1[1] - r1[0]:.2f}°) and θ2 ∈ [{r2[0]:.2f}°, {r2[1]:.2f}°] ({r2[1] - r2[0]:.2f}°): "
         f"covered {plus['covered_fraction']:.2%} of {plus['points']} grid points; θ1 falls "
@@ -292,28 +360,38 @@ def claims(summary: dict) -> list[ClaimResult]:
         f"{h['fraction_beyond_stroke_reach']:.2%} of the square, out of reach at any turn)."
     )
     if turned is not None:
-        ours += (
+        detail += (
             f" Turned by ψ = {turned['psi_deg']:.2f}° joint 1 fits (least margin "
             f"{turned['least_joint_margin_deg'][0]:.2f}°); {turned['covered_fraction']:.2%} "
             "covered."
         )
-    return [
-        ClaimResult(
-            claim="C6",
-            ours=ours,
-            holds=bool(stroke_ok and travel_ok),
-            links=[
-                f"{NAME}/workspace_square.png",
-                f"{NAME}/workspace_base_frame.png",
-                f"{NAME}/summary.json",
-            ],
-            note="The text's mount does not match its own travel figures: (21) with a, b and "
-            "q1 ∈ [0, 150] mm gives 89.89° (not 95°); n − m = 256.89 mm > D2 = 250 mm, so "
-            "cylinder 2 never retracts fully and θ2 stops at the fold (180°), 131.56°. "
-            "The square's place against the mount is not stated; the headline is the one "
-            "Appendix 1's path crosses (other readings in summary.json, 'placements').",
-        )
-    ]
+    return ClaimResult(
+        claim="C6 strokes",
+        ours=f"covered {plus['covered_fraction']:.2%} (θ1 short {max(-lower[0], 0):.2f}°, "
+        f"θ2 {max(-lower[1], 0):.2f}°); far corner {h['far_corner_distance_m']:.3f} m > "
+        f"{h['stroke_reach_m']:.3f} m strokes' reach",
+        criterion="With the 0–150 mm strokes of the text's mount, every point of the square has "
+        "an IK solution inside both joints' stroke ranges: the headline square, its part beyond "
+        "the strokes' reach (none may be), and the square turned to fit joint 1.",
+        checks=checks,
+        detail=detail,
+        links=[
+            f"{NAME}/workspace_square.png",
+            f"{NAME}/workspace_base_frame.png",
+            f"{NAME}/grid.csv",
+            f"{NAME}/summary.json",
+        ],
+        note="The text's mount does not match its own travel figures: (21) with a, b and "
+        "q1 ∈ [0, 150] mm gives 89.89° (not 95°); n − m = 256.89 mm > D2 = 250 mm, so "
+        "cylinder 2 never retracts fully and θ2 stops at the fold (180°), 131.56°. "
+        "The square's place against the mount is not stated; the headline is the one "
+        "Appendix 1's path crosses (other readings in summary.json, 'placements').",
+    )
+
+
+def _arc(travel: dict, joint: int) -> str:
+    start, end = travel["arc_deg"][joint]
+    return f"[{start:.2f}°, {end:.2f}°]"
 
 
 STUDY = Study(

@@ -14,32 +14,47 @@ import numpy as np  # noqa: E402
 
 from workbench import mango_workspace as ws  # noqa: E402
 from workbench.kinematics import mango  # noqa: E402
+from workbench.plotting import save_figure  # noqa: E402
 from workbench.studies.mango_workspace import ELBOWS  # noqa: E402
 
 
 def plot_square(path: Path, square, settings, x, y, headline) -> None:
     """workspace_square.png: the headline square per elbow, its least joint margin."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), sharey=True)
+    # "compressed": constrained layout for equal-aspect panels (plain "constrained" lets the
+    # panel titles run into the suptitle when the panels' height is what binds).
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), sharey=True, layout="compressed")
     t = np.linspace(0.0, 5.0, 101)
     route = ws.appendix1_path(t)
+    thetas, margins = {}, {}
+    for e in ELBOWS:
+        limits = mango.joint_limits(e)
+        theta = ws.joint_requirements(x, y, e)["theta"]
+        margin = np.minimum(theta - limits[:, 0], limits[:, 1] - theta).min(axis=-1)
+        thetas[e], margins[e] = theta, np.degrees(margin)
+    # One colour scale over both elbows: a colour is one margin on either panel.
+    span = max(max(np.nanmax(np.abs(m)) for m in margins.values()), 1e-9)
     for ax, e in zip(axes, ELBOWS):
         limits = mango.joint_limits(e)
-        need = ws.joint_requirements(x, y, e)
-        theta = need["theta"]
-        margin = np.minimum(theta - limits[:, 0], limits[:, 1] - theta).min(axis=-1)
-        margin = np.degrees(margin)
-        span = max(np.nanmax(np.abs(margin)), 1e-9)
+        theta, margin = thetas[e], margins[e]
         mesh = ax.pcolormesh(x, y, margin, cmap="RdBu", vmin=-span, vmax=span, shading="auto")
-        fig.colorbar(mesh, ax=ax, label="least joint margin [deg] (< 0: out of range)")
         for j, style in ((0, "-"), (1, "--")):
             for end in range(2):
                 level = np.degrees(limits[j, end])
                 values = np.degrees(theta[..., j])
                 if np.nanmin(values) < level < np.nanmax(values):
-                    cs = ax.contour(x, y, values, levels=[level], colors="k", linestyles=style)
+                    cs = ax.contour(
+                        x, y, values, levels=[level], colors="k", linestyles=style, zorder=2
+                    )
                     ax.clabel(cs, fmt=f"θ{j + 1} = {level:.2f}°", fontsize=7)
+        # Under the joint-limit lines it follows: a wide gold band with the black line on it.
         ax.contour(
-            x, y, headline[e]["covered"].astype(float), levels=[0.5], colors="gold", linewidths=2.0
+            x,
+            y,
+            headline[e]["covered"].astype(float),
+            levels=[0.5],
+            colors="gold",
+            linewidths=3.0,
+            zorder=1.5,
         )
         ax.plot(route[:, 0], route[:, 1], "m-", lw=1.5, label="Appendix 1 path")
         ax.plot(*square.corners().T, "k-", lw=0.8)
@@ -51,15 +66,14 @@ def plot_square(path: Path, square, settings, x, y, headline) -> None:
         )
         ax.set_xlabel("x0 [m]")
         ax.set_aspect("equal")
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(fontsize=8, loc="upper right")  # the limit lines run near the lower edge
     axes[0].set_ylabel("y0 [m]")
+    fig.colorbar(mesh, ax=list(axes), label="least joint margin [deg] (< 0: out of range)")
     fig.suptitle(
         f"ManGo over the square {settings['placement']} "
         f"({settings['grid_points']}² grid); gold: covered region boundary"
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_base_frame(path: Path, placements, summary) -> None:
@@ -106,6 +120,4 @@ def plot_base_frame(path: Path, placements, summary) -> None:
         fontsize=10,
     )
     ax.legend(fontsize=8, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

@@ -114,18 +114,42 @@ def run(
 def _plots(folder: Path, result, amplitudes, frequencies, scenario) -> None:
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(MODES), figsize=(5.5 * len(MODES), 4.2), sharey=True)
-    for ax, mode in zip(axes, MODES):
+    from workbench.plotting import (
+        contrast_text_colour,
+        plain_log_ticks,
+        save_figure,
+        shared_log_norm,
+    )
+
+    grids = {}
+    for mode in MODES:
         grid = np.full((len(amplitudes), len(frequencies)), np.nan)
         for r in result.records:
             if r.params["mode"] == mode:
                 i = amplitudes.index(r.params["amplitude_mm"])
                 j = frequencies.index(r.params["frequency_hz"])
                 grid[i, j] = 100.0 * r.metrics["max_rel_error"]
-        image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+        grids[mode] = grid
+    # The modes' errors differ by two orders of magnitude (≈ 250 %, 30 %, 2.4 %): one log
+    # scale over all panels, so a colour is one error everywhere and 3 % reads as 3 %.
+    norm = shared_log_norm(*grids.values())
+    fig, axes = plt.subplots(
+        1, len(MODES), figsize=(4.6 * len(MODES) + 1.2, 4.2), sharey=True, layout="constrained"
+    )
+    for ax, mode in zip(axes, MODES):
+        grid = grids[mode]
+        image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", norm=norm)
         for i in range(len(amplitudes)):
             for j in range(len(frequencies)):
-                ax.text(j, i, f"{grid[i, j]:.0f}%", ha="center", va="center", color="w", fontsize=9)
+                ax.text(
+                    j,
+                    i,
+                    f"{grid[i, j]:.0f} %" if grid[i, j] >= 10 else f"{grid[i, j]:.2g} %",
+                    ha="center",
+                    va="center",
+                    color=contrast_text_colour(image.cmap(norm(grid[i, j]))),
+                    fontsize=9,
+                )
         ax.set_xticks(range(len(frequencies)), [f"{f:g}" for f in frequencies])
         ax.set_yticks(range(len(amplitudes)), [f"{a:g}" for a in amplitudes])
         ax.set_xlabel("breathing frequency [Hz]")
@@ -134,12 +158,12 @@ def _plots(folder: Path, result, amplitudes, frequencies, scenario) -> None:
             "position_force": "position–force, tool sensor",
             "position_force_relative": "position–force, relative sensor",
         }[mode]
-        ax.set_title(f"{label}: max |f − f_d|/f_d", fontsize=10)
-        fig.colorbar(image, ax=ax)
+        ax.set_title(label, fontsize=10)
     axes[0].set_ylabel("breathing amplitude [mm]")
-    fig.tight_layout()
-    fig.savefig(folder / "error_map.png", dpi=110)
-    plt.close(fig)
+    bar = fig.colorbar(image, ax=list(axes), label="max |f − f_d|/f_d [%] (log scale)")
+    plain_log_ticks(bar.ax, x=False)
+    fig.suptitle("Largest force error over the traverse, breathing tissue", fontsize=11)
+    save_figure(fig, folder / "error_map.png")
 
     a, f = max(amplitudes), frequencies[len(frequencies) // 2]
     fig, ax = plt.subplots(figsize=(10, 3.8))
@@ -157,9 +181,7 @@ def _plots(folder: Path, result, amplitudes, frequencies, scenario) -> None:
     ax.set_ylabel("F_n [N]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(folder / "force_examples.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "force_examples.png")
 
 
 def claims(summary: dict) -> list:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.force_metrics import force_tracking
 from workbench.outputs import atomic_directory, provenance, write_json
 from workbench.studies.study import Study
@@ -35,6 +35,10 @@ MODELS = ("kelvin_voigt", "hydroelastic")
 #: C2's numbers: ≈ 3·f_d error under position control, ≤ 5 % under position–force control.
 POSITION_ERROR_CLAIM = 3.0
 FORCE_ERROR_CLAIM = 0.05
+#: "≈ 3×" read as within this fraction of POSITION_ERROR_CLAIM.
+POSITION_ERROR_TOLERANCE = 0.25
+#: C2 is judged on the text's linear law (9); the hydroelastic cases are only reported.
+JUDGED_MODEL = "kelvin_voigt"
 #: --quick keeps the traverse (its speed sets the force error) and drops the slow
 #: hydroelastic cases.
 QUICK = {"path.hold_time": 0.1}
@@ -123,6 +127,8 @@ def run(
 def _plots(folder: Path, records: dict, scenario, models) -> None:
     import matplotlib.pyplot as plt
 
+    from workbench.plotting import save_figure
+
     f_d = scenario.force_control.desired_force
     fig, axes = plt.subplots(
         len(models), 1, figsize=(10, 3.2 * len(models) + 0.5), sharex=True, squeeze=False
@@ -150,9 +156,7 @@ def _plots(folder: Path, records: dict, scenario, models) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(folder / "force.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "force.png")
 
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for model in models:
@@ -161,21 +165,17 @@ def _plots(folder: Path, records: dict, scenario, models) -> None:
         axes[1].plot(s["t"], s["tool_d_dot"] * 1e3, label=model)
     axes[0].set_ylabel("tool joint d [mm]")
     axes[1].set_ylabel("ḋ [mm/s]")
-    axes[0].set_title(
-        "Tool (7th) joint under position–force control (cf. Fig. 1.18–1.19)", fontsize=10
-    )
+    fig.suptitle("Tool (7th) joint under position–force control (cf. Fig. 1.18–1.19)", fontsize=10)
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(folder / "tool_joint.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "tool_joint.png")
 
 
 def claims(summary: dict) -> list[ClaimResult]:
     cases = summary["cases"]
-    parts, holds = [], True
+    parts, heads = [], []
     for model in [m for m in MODELS if f"position/{m}" in cases]:
         p, f = cases[f"position/{model}"], cases[f"position_force/{model}"]
         parts.append(
@@ -183,14 +183,35 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"(peak {p['peak_normal_force_N']:.0f} N), position–force control max "
             f"{f['max_rel_error']:.1%}, RMS {f['rms_rel_error']:.1%} of f_d"
         )
-        if model == "kelvin_voigt":  # the text's linear law (9)
-            holds &= f["max_rel_error"] <= FORCE_ERROR_CLAIM
-            holds &= abs(p["max_rel_error"] - POSITION_ERROR_CLAIM) <= 0.25 * POSITION_ERROR_CLAIM
+        heads.append(f"{model} {p['max_rel_error']:.2f}, {f['max_rel_error']:.1%}")
+    quantity = "max |f − f_d| / f_d over the traverse"
+    band = POSITION_ERROR_TOLERANCE * POSITION_ERROR_CLAIM
+    checks = [
+        Check(
+            case=f"position/{JUDGED_MODEL}",
+            quantity=quantity,
+            measured=cases[f"position/{JUDGED_MODEL}"]["max_rel_error"],
+            comparison="in",
+            threshold=(POSITION_ERROR_CLAIM - band, POSITION_ERROR_CLAIM + band),
+        ),
+        Check(
+            case=f"position_force/{JUDGED_MODEL}",
+            quantity=quantity,
+            measured=cases[f"position_force/{JUDGED_MODEL}"]["max_rel_error"],
+            comparison="<=",
+            threshold=FORCE_ERROR_CLAIM,
+        ),
+    ]
     return [
         ClaimResult(
             claim="C2",
-            ours="; ".join(parts) + " — over the traverse",
-            holds=holds,
+            ours="max |f − f_d|/f_d, position vs position–force control: " + "; ".join(heads),
+            criterion=f"Judged on the Kelvin–Voigt law (9), the text's: under position control "
+            f"max |f − f_d|/f_d within ±{POSITION_ERROR_TOLERANCE:.0%} of "
+            f"{POSITION_ERROR_CLAIM:g} ('≈ 3×'), under position–force control ≤ "
+            f"{FORCE_ERROR_CLAIM:.0%}; the hydroelastic cases are reported, not judged.",
+            checks=checks,
+            detail="; ".join(parts) + " — over the traverse",
             links=[f"{NAME}/force.png", f"{NAME}/tool_joint.png", f"{NAME}/summary.json"],
             note="Judged on the Kelvin–Voigt law (9), the text's: '≈ 3×' read as within ±25 %. "
             "Under position control the straight chords dip x1 = 2(R − h)·sin²(π/24) ≈ 4.0 mm "

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.force_metrics import (
     critical_settling_time,
     discrete_equivalent_loop,
@@ -302,11 +302,23 @@ def fastest_non_oscillating(rows: list[dict], limit: float = OVERSHOOT_LIMIT) ->
 
 
 def claims(summary: dict) -> list[ClaimResult]:
-    parts, holds = [], True
+    parts, heads, checks = [], [], []
     limit = summary["overshoot_limit"]
     for key, best in summary["fastest_non_oscillating"].items():
+        # A sweep with no case under the limit cannot show ζ = 1 fastest: a failed check.
+        checks.append(
+            Check(
+                case=f"ζ sweep at k_pf = {key} 1/s²",
+                quantity=f"nominal ζ of the fastest response with overshoot < {limit:.0%}",
+                measured=best["zeta"] if best else math.nan,
+                comparison="==",
+                threshold=1.0,
+            )
+        )
         if not best:
+            heads.append(f"none (k_pf = {key})")
             continue
+        heads.append(f"{best['zeta']:g} (k_pf = {key}, ζ_eq {best['zeta_eq']:.2f})")
         parts.append(
             f"k_pf = {key} 1/s²: fastest with overshoot < {limit:.0%} at nominal ζ = "
             f"{best['zeta']:g} (ζ_eff = {best['zeta_eff']:.2f}, discrete ζ_eq = "
@@ -314,7 +326,6 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"{best['t_s_at_zeta_1'] * 1e3:.0f} ms at ζ = 1; with no overshoot at all at "
             f"ζ = {best['zeta_no_overshoot']:g} ({best['t_s_no_overshoot'] * 1e3:.0f} ms)"
         )
-        holds &= best["zeta"] == 1.0
     cases = summary["cases"]
     sweep = [cases[i] for i in summary["groups"]["kpf_sweep"]]
     ratios = [r["t_s"] / r["t_s_critical_theory"] for r in sweep]
@@ -328,8 +339,13 @@ def claims(summary: dict) -> list[ClaimResult]:
     return [
         ClaimResult(
             claim="C4",
-            ours="; ".join(parts),
-            holds=bool(holds),
+            ours=f"fastest with overshoot < {limit:.0%} at nominal ζ = " + ", ".join(heads),
+            criterion=f"Judged on the nominal ζ = k_vf/(2√k_pf) of (13): in each ζ sweep the "
+            f"fastest response overshooting less than {limit:.0%} (the settling band) must be "
+            "the one at ζ = 1 (k_vf = 2√k_pf). ζ_eff, ζ_eq and the k_pf sweep are reported, "
+            "not judged.",
+            checks=checks,
+            detail="; ".join(parts),
             links=[
                 f"{NAME}/zeta_sweep.png",
                 f"{NAME}/settling_vs_kpf.png",

@@ -36,18 +36,21 @@ def plot_force_responses(folder: Path, records: dict, rows: dict, groups: dict, 
     """force_responses.png: F_n after the switch, and normalised against (13) at ζ = 1."""
     import matplotlib.pyplot as plt
 
+    from workbench.plotting import figure_legend, save_figure, series_styles
+
     f_d = scenario.force_control.desired_force
     sweep = _kpf_sweep(rows, groups)
-    colors = plt.cm.viridis(np.linspace(0, 0.9, len(sweep)))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for c, i in zip(colors, sweep):
+    # Up to nine gains: ordered colours, and line styles to tell neighbouring hues apart.
+    styles = series_styles(len(sweep), cmap="viridis", markers=False)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), layout="constrained")
+    for style, i in zip(styles, sweep):
         s, r = records[i].series, rows[i]
         label = f"k_pf = {r['k_pf']:g} 1/s²"
         after = s["t"] >= 0
-        axes[0].plot(s["t"][after][1:], s["f_normal"][after][1:], color=c, label=label)
+        axes[0].plot(s["t"][after][1:], s["f_normal"][after][1:], label=label, **style)
         w = math.sqrt(r["k_pf"])
         y = (s["f_normal"][after] - r["f_start_N"]) / (f_d - r["f_start_N"])
-        axes[1].plot(w * s["t"][after], y, color=c, label=label)
+        axes[1].plot(w * s["t"][after], y, label=label, **style)
     x = np.linspace(0, 15, 600)
     axes[1].plot(x, 1 - (1 + x) * np.exp(-x), "k--", lw=2, label="(13), ζ = 1")
     axes[0].axhline(f_d, color="k", ls=":", label=f"f_d = {f_d:g} N")
@@ -55,8 +58,10 @@ def plot_force_responses(folder: Path, records: dict, rows: dict, groups: dict, 
     axes[0].set_xlabel("t − t_switch [s] (log)")
     axes[0].set_ylabel("F_n [N]")
     axes[1].set_xlabel("√k_pf · (t − t_switch) [-]")
-    axes[1].set_ylabel("(F_n − F_0)/(f_d − F_0)")
+    axes[1].set_ylabel("(F_n − F_0)/(f_d − F_0) [-]")
     axes[1].set_xlim(0, 15)
+    axes[0].set_title("a) normal force after the switch", fontsize=10)
+    axes[1].set_title("b) normalised against (13)", fontsize=10)
     k_v, k_p = scenario.contact.damping, scenario.contact.stiffness
     fig.suptitle(
         f"Force step {rows[sweep[0]]['f_start_N']:.2f} → {f_d:g} N, k_vf = 2√k_pf, "
@@ -66,15 +71,15 @@ def plot_force_responses(folder: Path, records: dict, rows: dict, groups: dict, 
     )
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(folder / "force_responses.png", dpi=110)
-    plt.close(fig)
+    figure_legend(fig, axes, ncols=min(len(sweep) + 2, 6))
+    save_figure(fig, folder / "force_responses.png")
 
 
 def plot_settling_vs_kpf(folder: Path, rows: dict, groups: dict, scenario) -> None:
     """settling_vs_kpf.png: 2 % settling time against k_pf, the PUMA and the models."""
     import matplotlib.pyplot as plt
+
+    from workbench.plotting import plain_log_ticks, save_figure
 
     sweep = _kpf_sweep(rows, groups)
     fig, ax = plt.subplots(figsize=(8, 5))
@@ -109,18 +114,19 @@ def plot_settling_vs_kpf(folder: Path, rows: dict, groups: dict, scenario) -> No
     ax.set_ylabel("2 % settling time [s]")
     ax.set_title("Settling time of the force step, k_vf = 2√k_pf", fontsize=10)
     ax.grid(alpha=0.3, which="both")
+    plain_log_ticks(ax)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(folder / "settling_vs_kpf.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "settling_vs_kpf.png")
 
 
 def plot_zeta_sweep(folder: Path, rows: dict, groups: dict, scenario) -> None:
     """zeta_sweep.png: overshoot and settling time against the nominal ζ, PUMA and models."""
     import matplotlib.pyplot as plt
 
+    from workbench.plotting import MARKERS, figure_legend, plain_log_ticks, save_figure
+
     f_d = scenario.force_control.desired_force
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), layout="constrained")
     constants = loop_constants(scenario)
     fine = np.linspace(0.05, 3.0, 60)
     for n, (key, ids) in enumerate(groups["zeta_sweeps"].items()):
@@ -131,10 +137,16 @@ def plot_zeta_sweep(folder: Path, rows: dict, groups: dict, scenario) -> None:
             for z in fine
         ]
         for ax, metric, scale in ((axes[0], "overshoot", 100.0), (axes[1], "t_s", 1.0)):
+            # The gains' points coincide where neither overshoots: a shape each, every
+            # other one open and the later ones smaller, so both show.
             ax.plot(
                 [rows[i]["zeta"] for i in ids],
                 [rows[i][metric] * scale for i in ids],
-                c + "o",
+                MARKERS[n % len(MARKERS)],
+                color=c,
+                mfc="none" if n % 2 else c,
+                ms=max(7 - 2 * n, 3),
+                zorder=3,
                 label=f"PUMA, k_pf = {key}",
             )
             for form, style, what in (
@@ -154,12 +166,13 @@ def plot_zeta_sweep(folder: Path, rows: dict, groups: dict, scenario) -> None:
     axes[0].set_ylim(-1, 40)
     axes[1].set_ylabel("2 % settling time [s]")
     axes[1].set_yscale("log")
+    plain_log_ticks(axes[1], x=False)
+    axes[0].set_title("a) overshoot", fontsize=10)
+    axes[1].set_title("b) settling time", fontsize=10)
     for ax in axes:
-        ax.set_xlabel("nominal ζ = k_vf / (2√k_pf)")
+        ax.set_xlabel("nominal ζ = k_vf / (2√k_pf) [-]")
         ax.axvline(1.0, color="grey", lw=0.6)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+    figure_legend(fig, axes)  # both panels draw the same series
     fig.suptitle("Damping ratio sweep of the force step", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(folder / "zeta_sweep.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "zeta_sweep.png")

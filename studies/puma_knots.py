@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.diagrams import get_scenario
 from workbench.knot_error import reduction_factor, relative_deviation, small_angle_reduction
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
@@ -248,23 +248,55 @@ def _table_columns(table: dict) -> dict[str, np.ndarray]:
     return cols
 
 
+#: The groups C3 is judged on → (deviation key, quantity) of its two checks per n: with
+#: friction the error is taken from the knot force (SAP's sliding term lifts knots and
+#: mid-chords alike), without it from c·h.
+_JUDGED = {
+    "kv": (
+        ("deviation_peak_over_knots", "e / c·x1 − 1, e = peak F_n − knot force"),
+        (
+            "deviation_ratio_over_knots_vs_m",
+            "e(n)/e(n₀) ÷ m(n)/m(n₀) − 1, e = peak F_n − knot force",
+        ),
+    ),
+    "kv_frictionless": (
+        ("deviation_peak", "e / c·x1 − 1, e = peak F_n − c·h"),
+        ("deviation_ratio_peak_vs_m", "e(n)/e(n₀) ÷ m(n)/m(n₀) − 1, e = peak F_n − c·h"),
+    ),
+}
+
+
+def _worst(rows: dict, key: str) -> float:
+    """The value of `key` largest in magnitude over a group's rows, with its sign."""
+    return max((r[key] for r in rows.values()), key=abs)
+
+
 def claims(summary: dict) -> list[ClaimResult]:
-    """C3 from the headline group (Kelvin–Voigt, the text's friction)."""
+    """C3 from the headline group (Kelvin–Voigt, the text's friction) and its f = 0 twin."""
     group = GROUPS[0][0]
     rows = summary["cases"][group]
     n0 = summary["reference_segments"]
     tol = summary["tolerance"]
     worst = summary["metrics"][group]
-    holds = all(
-        abs(r["deviation_peak_over_knots"]) <= tol
-        and abs(r["deviation_ratio_over_knots_vs_m"]) <= tol
-        for r in rows.values()
-    )
-    if "kv_frictionless" in summary["cases"]:
-        holds &= all(
-            abs(r["deviation_peak"]) <= tol and abs(r["deviation_ratio_peak_vs_m"]) <= tol
-            for r in summary["cases"]["kv_frictionless"].values()
+    judged = [g for g in _JUDGED if g in summary["cases"]]
+    checks = [
+        Check(
+            case=f"{g}, n = {r['segments']}",
+            quantity=quantity,
+            measured=r[key],
+            comparison="in",
+            threshold=(-tol, tol),
         )
+        for g in judged
+        for r in summary["cases"][g].values()
+        for key, quantity in _JUDGED[g]
+    ]
+    heads = [
+        f"f = {summary['groups'][g]['friction']:g} "
+        + ", ".join(f"{_worst(summary['cases'][g], key):+.1%}" for key, _ in _JUDGED[g])
+        for g in judged
+    ]
+    segments = summary["segments"]
     table = "; ".join(
         f"n={r['segments']}: {r['peak_error_over_knots_N']:.1f} vs {r['predicted_error_N']:.1f} N"
         for r in rows.values()
@@ -293,8 +325,14 @@ def claims(summary: dict) -> list[ClaimResult]:
     return [
         ClaimResult(
             claim="C3",
-            ours="; ".join(parts) + f" — criterion: every n within ±{tol:.0%}",
-            holds=holds,
+            ours=f"Kelvin–Voigt, n = {segments[0]}–{segments[-1]}, worst error vs c·x1, ratio vs m: "
+            + "; ".join(heads),
+            criterion=f"Every n within ±{tol:.0%} of (7) on Kelvin–Voigt: with f = 0.25 (the "
+            f"text's) the peak error over the knot force against c·x1 and its ratio to "
+            f"n₀ = {n0} against m(n)/m(n₀); with f = 0 the peak F_n − c·h and its ratio, the "
+            "same way. The hydroelastic cases are reported, not judged (their law is not linear).",
+            checks=checks,
+            detail="; ".join(parts) + f" — criterion: every n within ±{tol:.0%}",
             links=[
                 f"{NAME}/error_vs_segments.png",
                 f"{NAME}/ratio_vs_m.png",

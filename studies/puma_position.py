@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.diagrams import get_scenario
 from workbench.metrics import max_tracking_error, peak_abs, signal_stats, trimmed_window
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
@@ -174,25 +174,39 @@ def _plots(folder: Path, cases) -> None:
 
 
 def claims(summary: dict) -> list[ClaimResult]:
-    """C1 from the sphere cases."""
-    parts, holds = [], True
+    """C1 from the sphere cases (the zSurface case is reported in its folder, not judged)."""
+    parts, heads, checks = [], [], []
     for case in ("sphere_hydroelastic", "sphere_kelvin_voigt"):
         m = summary["cases"][case]["metrics"]
         f = m["normal_force_N"]
         spread = max(f["max"] - f["mean"], f["mean"] - f["min"]) / f["mean"]
+        model = case.split("_", 1)[1]
         parts.append(
-            f"{case.split('_', 1)[1]}: F_n = {f['mean']:.2f} ± {f['std']:.2f} N, range "
+            f"{model}: F_n = {f['mean']:.2f} ± {f['std']:.2f} N, range "
             f"{f['min']:.2f}–{f['max']:.2f} N (within ±{spread:.1%} of the mean) vs c·h = "
             f"{m['linear_law_force_N']:.0f} N"
         )
-        holds &= spread <= NEARLY_CONSTANT
+        heads.append(f"{f['mean']:.1f} N ±{spread:.1%} ({model})")
+        checks.append(
+            Check(
+                case=case,
+                quantity="F_n spread max(max − mean, mean − min) / mean",
+                measured=spread,
+                comparison="<=",
+                threshold=NEARLY_CONSTANT,
+            )
+        )
     return [
         ClaimResult(
             claim="C1",
-            ours="; ".join(parts)
+            ours=f"steady-arc F_n {', '.join(heads)}; c·h = {m['linear_law_force_N']:.0f} N",
+            criterion=f"'Nearly constant' read as: on the sphere, under each contact model, F_n "
+            f"stays within ±{NEARLY_CONSTANT:.0%} of its mean over the steady part of the arc "
+            f"(the traverse less {STEADY_TRIM:.0%} at each end).",
+            checks=checks,
+            detail="; ".join(parts)
             + f" — over the steady part of the arc; 'nearly constant' taken as within "
             f"±{NEARLY_CONSTANT:.0%} of the mean",
-            holds=holds,
             links=[
                 f"{NAME}/contact_forces.png",
                 f"{NAME}/normal_force_cases.png",

@@ -1,6 +1,6 @@
 """Study `puma-tissue`: static normal force vs depth of the massage tool in the tissue.
 
-Digest chapter 1, "Tool and work surfaces" (tissue of unbounded thickness, or over bone) and
+Chapter 1, "Tool and work surfaces" (docs/dissertation.md) (tissue of unbounded thickness, or over bone) and
 "Contact law (9)–(10)" (N = c·Δz). For the r = 30 mm tool sphere pressed along the normal at
 the top of the sphere (R = 0.12 m), friction off, with `static_normal_force` (the plant's own
 SAP contact results):

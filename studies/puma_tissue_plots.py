@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from workbench.contact.calibration import TOOL_SPHERE_RADIUS  # noqa: E402
 from workbench.contact.config import ContactConfig  # noqa: E402
+from workbench.plotting import MARKERS, save_figure  # noqa: E402
 from workbench.studies.puma_tissue import FINE_TOOL_HINT, SPHERE, Z_PATCH  # noqa: E402
 
 
@@ -48,13 +49,18 @@ def plot_forces(path, depths, config, thickness, curves, closed, metrics) -> Non
         for case, force in curves.items():
             if k == 1 and case.endswith("_bone"):
                 continue
+            i = list(_LABELS).index(case)
+            # Closed forms are drawn over some curves: a marker shape per case keeps the
+            # points of each visible under the black lines (and apart from one another).
             ax.plot(
                 mm,
                 force,
-                "o-",
-                ms=3,
+                "-",
+                marker=MARKERS[i % len(MARKERS)],
+                ms=4,
+                mfc="none",
                 lw=1.2,
-                color=f"C{list(_LABELS).index(case)}",
+                color=f"C{i}",
                 label=_label(case, thickness, config),
             )
         ax.plot(mm, closed["linear_law"], "k--", lw=1.2, label=f"law (9): c·Δz, c = {c:g} N/m")
@@ -62,12 +68,12 @@ def plot_forces(path, depths, config, thickness, curves, closed, metrics) -> Non
             d0 * 1e3, c * d0, "k*", ms=12, label=f"calibration: δ0 = {_mm(d0)}, c·δ0 = {c * d0:g} N"
         )
         ax.set_xlabel("depth Δz [mm]")
-        ax.set_ylabel("normal force [N]")
+        ax.set_ylabel("normal force F_n [N]")
         ax.grid(alpha=0.3)
     axes[0].plot(mm, closed["sphere_exact"], "k:", lw=1.0, label="exact spheres (closed form)")
     axes[0].plot(mm, closed["sphere_bone_exact"], "k:", lw=1.0)
     axes[0].axvline(
-        thickness * 1e3, color="tab:brown", lw=0.8, label=f"bone at t = {_mm(thickness)}"
+        thickness * 1e3, color="0.45", ls="-.", lw=0.8, label=f"bone at t = {_mm(thickness)}"
     )
     axes[0].set_yscale("log")
     axes[0].set_ylim(bottom=0.3 * c * depths[depths > 0].min())  # δ = 0 gives 0 (or 1e-13)
@@ -96,9 +102,7 @@ def plot_forces(path, depths, config, thickness, curves, closed, metrics) -> Non
         f"Tool sphere r = {_mm(TOOL_SPHERE_RADIUS)} into the tissue sphere "
         f"R = {_mm(SPHERE.radius)} (friction off); hydroelastic E = {E / 1e6:.3g} MPa"
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_modulus(path, config: ContactConfig, e: dict) -> None:
@@ -125,6 +129,4 @@ def plot_modulus(path, config: ContactConfig, e: dict) -> None:
     ax.set_title(f"Modulus giving c·δ0 at δ0 (c = {config.stiffness:g} N/m); E ∝ 1/δ0", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.outputs import atomic_directory, provenance, write_json
 from workbench.planning.tangent_arc import appendix2_radii
 from workbench.snake_metrics import KGF, inverse_dynamics_torques, peak_efforts
@@ -239,10 +239,29 @@ def _validation(ok: list[dict]) -> list[dict]:
     return out
 
 
+#: C9 names the lab bound for this many links.
+TEXT_LINKS = 7
+
+
 def claims(summary: dict) -> list[ClaimResult]:
     h = summary["headline"]
-    if not h:
+    sevens = {i: x for i, x in summary["cases"].items() if x["links"] == TEXT_LINKS}
+    if not h or not sevens:
         return []
+    bound = summary["bound_N_m"] / KGF * 100.0
+    checks = [
+        Check(
+            f"n = {TEXT_LINKS}, r = {x['radius']:.3f} m, gravity {gravity}",
+            "peak |τ| by inverse dynamics",
+            # A rejected (n, r) has no peak: NaN fails, the text's arm must pass at every r.
+            x[f"peak_{gravity}_N_m"] / KGF * 100.0 if x["status"] == "ok" else float("nan"),
+            "<=",
+            bound,
+            "kgf·cm",
+        )
+        for gravity in GRAVITIES
+        for x in sevens.values()
+    ]
     parts = []
     for gravity in GRAVITIES:
         g = h[gravity]
@@ -254,26 +273,34 @@ def claims(summary: dict) -> list[ClaimResult]:
             f"n = {g['largest']['links']}, r = {g['largest']['radius_m']:.3f} m "
             f"({g['largest']['joint']})"
         )
-    checks = summary["validation"]
+    validation = summary["validation"]
     agreement = max(
-        (v for c in checks for k, v in c.items() if k.startswith("sim_vs_id")), default=None
+        (v for c in validation for k, v in c.items() if k.startswith("sim_vs_id")), default=None
     )
     counts = summary["counts"]
-    text = "; ".join(parts) + (
+    detail = "; ".join(parts) + (
         f". {counts['ok']} of {counts['cases']} (n, r) planned ({counts['failed']} rejected); "
         f"least planned centre-line clearance {h['min_planned_centerline_clearance_m'] * 1e3:.1f} mm"
     )
     if agreement is not None:
-        text += (
-            f"; on {len(checks)} simulated cases the logged peak differs from the "
+        detail += (
+            f"; on {len(validation)} simulated cases the logged peak differs from the "
             f"inverse-dynamics peak by up to {agreement:.2%} (the sweep's figures are "
             "the inverse dynamics, so they may overstate a simulated peak by that much)"
         )
+    planned = [c.measured for c in checks if not np.isnan(c.measured)]
+    worst = max(planned, default=float("nan"))
+    heavy = h[max(GRAVITIES, key=lambda g: h[g]["largest"]["kgf_cm"])]["largest"]
     return [
         ClaimResult(
-            claim="C9",
-            holds=None,
-            ours=text,
+            claim="C9 lab",
+            ours=f"n = {TEXT_LINKS} needs ≤ {worst:.1f} kgf·cm at all {len(sevens)} r, both "
+            f"gravities; up to {heavy['kgf_cm']:.0f} kgf·cm at n = {heavy['links']}",
+            criterion=f"The text's arm (n = {TEXT_LINKS}) keeps its peak revolute-joint torque "
+            f"within {bound:g} kgf·cm at every radius of the sweep, under both gravity "
+            "directions; the other n show how the bound is lost and are not judged.",
+            checks=checks,
+            detail=detail + ".",
             links=[
                 f"{NAME}/peak_torque_heatmap.png",
                 f"{NAME}/peak_torque_vs_links.png",
@@ -282,7 +309,9 @@ def claims(summary: dict) -> list[ClaimResult]:
             ],
             note="The lab bound (45 kgf·cm) is a statement about 7 links; this sweep shows how fast "
             "it is lost with n: the folded start holds the whole arm horizontal, m·g·l·n²/2 at the "
-            "base, so the peak grows about as n². Same tip time law for every n (the scenario's).",
+            "base, so the peak grows about as n². Same tip time law for every n (the scenario's). "
+            "The peaks are the inverse dynamics along the plan, which the computed-torque drive "
+            "applies (the validation cases compare them with simulated peaks).",
         )
     ]
 

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from workbench.claims import ClaimResult
+from workbench.claims import Check, ClaimResult
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.snake_metrics import (
     KGF,
@@ -276,12 +276,17 @@ def _gravity_words(setting: str) -> str:
 def claims(summary: dict) -> list[ClaimResult]:
     runs = summary["runs"]
     links = [f"{NAME}/summary.json", f"{NAME}/peak_torques.png"]
-    return [_claim_c7(runs, links), _claim_c8(runs), _claim_c9(runs, links)]
+    results = [_claim_c7(runs, links), _claim_c8(runs)]
+    for scale in SCENARIOS:
+        chosen = {i: r for i, r in runs.items() if r["scale"] == scale}
+        if chosen:  # quick runs only the lab arm
+            results.append(_claim_c9(scale, chosen, links))
+    return results
 
 
 def _claim_c7(runs: dict, links: list[str]) -> ClaimResult:
     """C7: the arm clears every wall (least clearance per run, no contact)."""
-    parts, clear = [], True
+    parts, checks = [], []
     for run_id, r in runs.items():
         c = r["clearance"]
         parts.append(
@@ -290,11 +295,35 @@ def _claim_c7(runs: dict, links: list[str]) -> ClaimResult:
             f"{c['planned_centerline_clearance_m'] * 1e3:.2f} mm), contact "
             f"{r['max_contact_force_N']:g} N"
         )
-        clear &= c["min_surface_clearance_m"] > 0 and r["max_contact_force_N"] == 0.0
+        checks += [
+            Check(
+                run_id,
+                "least clearance of the link surfaces",
+                c["min_surface_clearance_m"] * 1e3,
+                ">",
+                0.0,
+                "mm",
+            ),
+            Check(run_id, "largest contact force", r["max_contact_force_N"], "==", 0.0, "N"),
+        ]
+    least = {
+        scale: min(
+            r["clearance"]["min_surface_clearance_m"] for r in runs.values() if r["scale"] == scale
+        )
+        for scale in SCENARIOS
+        if any(r["scale"] == scale for r in runs.values())
+    }
+    contact = max(r["max_contact_force_N"] for r in runs.values())
     return ClaimResult(
         claim="C7",
-        holds=bool(clear),
-        ours="least clearance per run — "
+        ours="least surface clearance "
+        + ", ".join(f"{v * 1e3:.2f} mm ({_SCALE_WORDS[k]})" for k, v in least.items())
+        + f" over {len(runs)} runs; largest contact force {contact:g} N",
+        criterion="In every run the least distance of any link's surface to any wall stays "
+        "positive and no contact force arises; any tunnel within the limits is the "
+        "property-based tests' part (detail).",
+        checks=checks,
+        detail="Least clearance per run: "
         + "; ".join(parts)
         + ". For any tunnel within the limits: the property-based test "
         "tests/test_snake_ftl.py::test_every_link_clears_every_wall_in_random_tunnels "
@@ -311,35 +340,53 @@ def _claim_c7(runs: dict, links: list[str]) -> ClaimResult:
 
 def _claim_c8(runs: dict) -> ClaimResult:
     """C8: q and q̇ continuous, q̈ jumps where the path's pieces meet (against the closed form)."""
-    parts, ok = [], True
+    parts, checks = [], []
     for run_id, r in runs.items():
         c, j = r["continuity"], r["jumps"]
-        parts.append(
-            f"{run_id}: q, q̇ steps ≤ {max(c['q_coarse_step_ratio'], c['v_coarse_step_ratio']):.3f}× "
-            f"max-rate·Δt, shrinking {c['q_step_shrink']:.2f}×/{c['v_step_shrink']:.2f}× at Δt/{REFINE}; "
-            f"q̈* largest step {c['a_largest_step']:.3g} rad/s² stays ({c['a_step_shrink']:.2f}×); "
-            f"{j['count']} jumps ({', '.join(f'{v} {k}' for k, v in j.get('by_kind', {}).items())}), "
-            f"largest {j['largest_joint_jump']['largest_joint']} "
-            f"{j['largest_joint_jump']['largest_joint_jump_rad_per_s2']:.3g} rad/s² at "
-            f"t = {j['largest_joint_jump']['time_s']:.2f} s ({j['largest_joint_jump']['joint_point_name']}, "
-            f"{j['largest_joint_jump']['transition']}); torque jump up to "
-            f"{abs(j['largest_torque_jump']['largest_torque_jump_N_m']):.3g} N·m"
-        )
-        ok &= (
-            c["q_coarse_step_ratio"] < 1.05
-            and c["v_coarse_step_ratio"] < 1.05
-            and c["q_step_shrink"] > 0.8 * REFINE
-            and c["v_step_shrink"] > 0.8 * REFINE
-            and c["a_step_shrink"] < 1.5
-            and j["count"] > 0
-            and j["closed_form_max_error_m_per_s2"] < 1e-6
-        )
+        # No jumps leave no closed-form error to judge: NaN fails that check.
+        error = j.get("closed_form_max_error_m_per_s2", float("nan"))
+        checks += [
+            Check(run_id, "q: largest step / (max|q̇|·Δt)", c["q_coarse_step_ratio"], "<", 1.05),
+            Check(run_id, "q̇: largest step / (max|q̈*|·Δt)", c["v_coarse_step_ratio"], "<", 1.05),
+            Check(
+                run_id,
+                f"q: largest step shrink at Δt/{REFINE}",
+                c["q_step_shrink"],
+                ">",
+                0.8 * REFINE,
+            ),
+            Check(
+                run_id,
+                f"q̇: largest step shrink at Δt/{REFINE}",
+                c["v_step_shrink"],
+                ">",
+                0.8 * REFINE,
+            ),
+            Check(run_id, f"q̈*: largest step shrink at Δt/{REFINE}", c["a_step_shrink"], "<", 1.5),
+            Check(run_id, "q̈ jumps at piece junctions", j["count"], ">", 0),
+            Check(run_id, "largest |Δp̈| off its closed form", error, "<", 1e-6, "m/s²"),
+        ]
+        parts.append(_c8_part(run_id, c, j))
+    counts = [r["jumps"]["count"] for r in runs.values()]
+    ratio = max(
+        max(r["continuity"]["q_coarse_step_ratio"], r["continuity"]["v_coarse_step_ratio"])
+        for r in runs.values()
+    )
+    errors = [
+        r["jumps"]["closed_form_max_error_m_per_s2"] for r in runs.values() if r["jumps"]["count"]
+    ]
     return ClaimResult(
         claim="C8",
-        holds=bool(ok),
-        ours="; ".join(parts),
+        ours=f"q, q̇ steps ≤ {ratio:.3f}× max-rate·Δt; {_span(counts)} q̈ jumps per "
+        f"run, off the closed form by ≤ {max(errors, default=float('nan')):.1g} m/s²",
+        criterion=f"Per run, the reference's largest q and q̇ steps stay within 1.05× what the "
+        f"largest rate covers in one period and shrink by more than {0.8 * REFINE:g}× at "
+        f"Δt/{REFINE}, while q̈*'s largest step does not (< 1.5×); q̈ jumps are found and each "
+        "matches its closed form to < 1e-6 m/s².",
+        checks=checks,
+        detail="; ".join(parts) + ".",
         links=[f"{NAME}/{i}_joint_accelerations.png" for i in runs]
-        + [f"{NAME}/jumps_{i}.csv" for i in runs],
+        + [f"{NAME}/{r['jumps']['file']}" for r in runs.values() if r["jumps"]["count"]],
         note="Jumps located from the exact geometry: when joint point J_k crosses a piece junction "
         "its acceleration jumps by |Δκ|ṡ_k²/cos θ_k (ṡ²/r for the tip at a segment → arc), "
         "matched to < 1e-6 m/s² by the FTL rates on either side; every joint behind jumps at "
@@ -348,27 +395,68 @@ def _claim_c8(runs: dict) -> ClaimResult:
     )
 
 
-def _claim_c9(runs: dict, links: list[str]) -> ClaimResult:
-    """C9: the peak drive torque of every run against the dissertation's bound."""
-    parts, verdicts = [], []
+def _span(counts: list[int]) -> str:
+    low, high = min(counts), max(counts)
+    return f"{low}" if low == high else f"{low}–{high}"
+
+
+def _c8_part(run_id: str, c: dict, j: dict) -> str:
+    text = (
+        f"{run_id}: q, q̇ steps ≤ {max(c['q_coarse_step_ratio'], c['v_coarse_step_ratio']):.3f}× "
+        f"max-rate·Δt, shrinking {c['q_step_shrink']:.2f}×/{c['v_step_shrink']:.2f}× at "
+        f"Δt/{REFINE}; q̈* largest step {c['a_largest_step']:.3g} rad/s² stays "
+        f"({c['a_step_shrink']:.2f}×); {j['count']} jumps"
+    )
+    if not j["count"]:
+        return text
+    joint, torque = j["largest_joint_jump"], j["largest_torque_jump"]
+    return (
+        f"{text} ({', '.join(f'{v} {k}' for k, v in j.get('by_kind', {}).items())}), largest "
+        f"{joint['largest_joint']} {joint['largest_joint_jump_rad_per_s2']:.3g} rad/s² at "
+        f"t = {joint['time_s']:.2f} s ({joint['joint_point_name']}, {joint['transition']}); "
+        f"torque jump up to {abs(torque['largest_torque_jump_N_m']):.3g} N·m"
+    )
+
+
+#: C9's checks read in the bound's own unit: kgf·cm for the lab arm, kgf·m for the UM arm.
+_BOUND_UNITS = {"lab": ("kgf·cm", 100.0), "um": ("kgf·m", 1.0)}
+#: The text's strict < for the UM arm, ≤ for the lab arm (BOUND_TEXT).
+_BOUND_COMPARISONS = {"lab": "<=", "um": "<"}
+_SCALE_WORDS = {"lab": "lab", "um": "UM"}
+
+
+def _claim_c9(scale: str, runs: dict, links: list[str]) -> ClaimResult:
+    """C9 for one arm: the peak drive torque of each of its runs against the text's bound."""
+    unit, per_kgf_m = _BOUND_UNITS[scale]
+    parts, checks = [], []
     for run_id, r in runs.items():
-        scale = r["scale"]
-        value = (
-            f"{r['peak_kgf_cm']:.1f} kgf·cm" if scale == "lab" else f"{r['peak_kgf_m']:.1f} kgf·m"
+        check = Check(
+            run_id,
+            f"peak |τ| ({r['peak_joint']})",
+            r["peak_N_m"] / KGF * per_kgf_m,
+            _BOUND_COMPARISONS[scale],
+            r["bound_N_m"] / KGF * per_kgf_m,
+            unit,
         )
-        below = r["peak_N_m"] < r["bound_N_m"] if scale == "um" else r["peak_N_m"] <= r["bound_N_m"]
-        verdicts.append(below)
+        checks.append(check)
         parts.append(
-            f"{run_id} ({r['gravity']}): peak {value} at {r['peak_joint']} "
-            f"({'within' if below else 'above'} {BOUND_TEXT[scale]}; inverse dynamics "
+            f"{run_id} ({r['gravity']}): peak {check.measured:.1f} {unit} at {r['peak_joint']} "
+            f"({'within' if check.passed else 'above'} {BOUND_TEXT[scale]}; inverse dynamics "
             f"along the plan: {r['sim_vs_inverse_dynamics_peak_rel']:.1%} off the peak; "
             f"horizontal-arm static base moment {r['horizontal_static_base_kgf_m']:.3g} kgf·m)"
         )
-    holds = True if all(verdicts) else (False if not any(verdicts) else None)
+    by_start: dict[str, float] = {}
+    for r, check in zip(runs.values(), checks):
+        by_start[r["start"]] = max(by_start.get(r["start"], 0.0), check.measured)
     return ClaimResult(
-        claim="C9",
-        holds=holds,
-        ours="; ".join(parts),
+        claim=f"C9 {_SCALE_WORDS[scale]}",
+        ours="peak |τ| "
+        + ", ".join(f"{v:.1f} {unit} ({start} start)" for start, v in by_start.items())
+        + f" against {BOUND_TEXT[scale]}",
+        criterion=f"Every {_SCALE_WORDS[scale]} run's largest simulated drive torque of any "
+        f"revolute joint is {BOUND_TEXT[scale]}, for every start and gravity direction run.",
+        checks=checks,
+        detail="; ".join(parts) + ".",
         links=[f"{NAME}/{i}_joint_torques.png" for i in runs] + links,
         note="Computed-torque drive: the torque is the arm's inverse dynamics along the plan "
         "plus the feedback's share (largest just after the big acceleration jumps, which the "
@@ -378,8 +466,9 @@ def _claim_c9(runs: dict, links: list[str]) -> ClaimResult:
         "m·g·l·Σ(k−½) statically (17 × 1 m × 1.5 kg: 2126 N·m = 217 kgf·m) whatever the "
         "controller, under normal gravity ψ1 holds the same moment; the straight start keeps "
         "the arm in line below the mouth, so the weight's moment arms stay short until the arm "
-        "is in the tunnel. 'holds' is None when the verdict depends on the start; the text "
-        "does not say how its UM run started nor where gravity pointed. The base is ours too: "
+        "is in the tunnel. A ~ verdict means some runs keep within the bound and others do "
+        "not; for the UM arm the start decides it, and the text does not say how its UM run "
+        "started nor where gravity pointed. The base is ours too: "
         "follow-the-leader holds every joint on the path, the first included, so the base "
         "rides an actuated planar carriage along the path (the text hangs it at a fixed "
         "(x0, y0, z0)); the φ1/ψ1 torques are for that moving base, and the carriage's forces "

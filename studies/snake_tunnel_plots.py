@@ -30,32 +30,43 @@ def _grid(n: int):
     cols = 2 if n <= 8 else 3
     rows = math.ceil(n / cols)
     fig, axes = plt.subplots(
-        rows, cols, figsize=(4.2 * cols, 1.9 * rows + 0.8), sharex=True, squeeze=False
+        rows,
+        cols,
+        figsize=(4.2 * cols, 1.9 * rows + 1.4),
+        sharex=True,
+        squeeze=False,
+        layout="constrained",
     )
     for ax in axes.flat[n:]:
         ax.set_visible(False)
+    # The lowest shown panel of each column carries the time axis (sharex hid its labels
+    # where a hidden panel sits below it).
+    bottoms = [axes[(n - 1 - c) // cols, c] for c in range(min(cols, n))]
+    for ax in bottoms:
+        ax.xaxis.set_tick_params(labelbottom=True)
+        ax.set_xlabel("t [s]", fontsize=8)
     return fig, axes
 
 
-def _panels(path: Path, title: str, panels: list[tuple[str, list[tuple]]], ylabel: str) -> None:
-    """panels: (name, [(t, y, style, label), …]) each."""
-    import matplotlib.pyplot as plt
+def _panels(path: Path, title: str, panels: list[tuple[str, list[tuple]]], ylabel) -> None:
+    """panels: (name, [(t, y, role, label), …]) each, role "under" for the simulated curve
+    (wide, translucent) and "over" for the reference drawn dashed on top of it; ylabel: one
+    label, or a function of the panel's name."""
+    from workbench.plotting import OVER, UNDER, figure_legend, save_figure
 
+    # Small panels: the simulated band a little narrower than on a full-size plot.
+    roles = {"under": {"color": "C0", **UNDER, "lw": 1.8}, "over": {"color": "k", **OVER}}
     fig, axes = _grid(len(panels))
     for ax, (name, lines) in zip(axes.flat, panels):
-        for t, y, style, label in lines:
-            ax.plot(t, y, style, lw=0.9, label=label)
+        for t, y, role, label in lines:
+            ax.plot(t, y, label=label, **roles[role])
         ax.set_title(name, fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
-        ax.set_ylabel(ylabel, fontsize=7)
-    axes.flat[0].legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]", fontsize=8)
+        ax.set_ylabel(ylabel(name) if callable(ylabel) else ylabel, fontsize=7)
+    figure_legend(fig, axes.flat[: len(panels)])
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 def plot_run(folder: Path, record, scenario, plan, events) -> None:
@@ -80,50 +91,103 @@ def plot_run(folder: Path, record, scenario, plan, events) -> None:
 
 
 def plot_keyframes(prefix: Path, s: dict, scenario, plan, joints: np.ndarray, label: str) -> None:
-    """Keyframes (cf. Fig. 3.6): walls, path, the arm at KEYFRAMES instants."""
+    """Keyframes (cf. Fig. 3.6): walls, path, the arm at KEYFRAMES instants — all of them on
+    one panel of the whole motion, and each on a panel of its own around the tunnel (where
+    the overlaid arms would hide one another). Panel sizes follow the data's extent."""
     import matplotlib.pyplot as plt
 
+    from workbench.plotting import figure_legend, fit_equal_aspect, save_figure, series_styles
+
     t = s["t"]
-    fig, ax = plt.subplots(figsize=(9, 6))
-    for wall in plan.walls:
-        ax.plot(wall[:, 0], wall[:, 1], color="0.35", lw=2.5)
     arc = np.linspace(0, plan.path.length, 3000)
     points = plan.path.point(arc)
-    ax.plot(points[:, 0], points[:, 1], color="tab:blue", lw=0.8, ls="--", label="planned path")
     moving = t <= scenario.motion.traverse_time
     frames = np.linspace(0, np.nonzero(moving)[0][-1], KEYFRAMES).round().astype(int)
-    colors = plt.cm.plasma(np.linspace(0, 0.85, KEYFRAMES))
-    for c, i in zip(colors, frames):
-        ax.plot(
-            joints[i, :, 0], joints[i, :, 1], "-o", color=c, ms=3, lw=1.6, label=f"t = {t[i]:.2f} s"
+    # Ordered in time by colour; markers and line styles tell neighbouring frames apart.
+    styles = series_styles(KEYFRAMES, cmap="plasma")
+    walls = np.concatenate([np.asarray(w)[:, :2] for w in plan.walls])
+    whole = np.concatenate([walls, points[:, :2], joints[frames].reshape(-1, 2)])
+    # The zoom: the walls and a quarter of their size around them (the arm at the mouth).
+    low, high = walls.min(axis=0), walls.max(axis=0)
+    tunnel = np.array([low - 0.25 * (high - low), high + 0.25 * (high - low)])
+    (w0, h0), (w1, h1) = (np.ptp(whole, axis=0), np.ptp(tunnel, axis=0))
+    cols = 4
+    rows = math.ceil(KEYFRAMES / cols)
+    width = 11.0
+    # Figure and panels sized to the data: a wide overview (a folded start, the arm lying
+    # along the entry) goes above the zooms, a tall one (a straight start) beside them.
+    wide = w0 >= h0
+    if wide:
+        top = (width - 2.2) * h0 / w0
+        panel = (width - 0.8) / cols * min(h1 / w1, 1.6)
+        fig = plt.figure(figsize=(width, top + rows * panel + 1.6), layout="constrained")
+        grid = fig.add_gridspec(1 + rows, cols, height_ratios=[top] + [panel] * rows)
+        overview = fig.add_subplot(grid[0, :])
+        cells = [grid[1 + k // cols, k % cols] for k in range(KEYFRAMES)]
+    else:
+        ratio = rows * min(h1 / w1, 1.6) / cols * w0 / h0  # overview width / zoom grid width
+        zoom_width = (width - 2.4) / (1 + ratio)
+        panel = zoom_width / cols * min(h1 / w1, 1.6)
+        fig = plt.figure(figsize=(width, rows * panel + 1.4), layout="constrained")
+        grid = fig.add_gridspec(rows, 1 + cols, width_ratios=[ratio * cols] + [1] * cols)
+        overview = fig.add_subplot(grid[:, 0])
+        cells = [grid[k // cols, 1 + k % cols] for k in range(KEYFRAMES)]
+    zooms = []
+    for cell in cells:
+        share = zooms[0] if zooms else None
+        zooms.append(fig.add_subplot(cell, sharex=share, sharey=share))
+
+    for ax in [overview, *zooms]:
+        for wall in plan.walls:
+            ax.plot(wall[:, 0], wall[:, 1], color="0.35", lw=2.5 if ax is overview else 2.0)
+        named = "planned path" if ax is overview else None
+        ax.plot(points[:, 0], points[:, 1], color="tab:blue", lw=0.8, ls="--", label=named)
+        ax.grid(alpha=0.3)
+    for style, i in zip(styles, frames):
+        overview.plot(
+            joints[i, :, 0], joints[i, :, 1], ms=3, lw=1.4, label=f"t = {t[i]:.2f} s", **style
         )
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    ax.set_title(f"Arm in the tunnel (cf. Fig. 3.6) — {label}", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(f"{prefix}_keyframes.png", dpi=100)
-    plt.close(fig)
+    for ax, style, i in zip(zooms, styles, frames):
+        ax.plot(joints[i, :, 0], joints[i, :, 1], ms=3.5, lw=1.6, **{**style, "ls": "-"})
+        ax.set_title(f"t = {t[i]:.2f} s", fontsize=8)
+        ax.tick_params(labelsize=7)
+    fit_equal_aspect(overview, whole)
+    fit_equal_aspect(zooms[0], tunnel, margin=0.0)
+    overview.set_xlabel("x [m]")
+    overview.set_ylabel("y [m]")
+    if wide:
+        overview.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    else:
+        figure_legend(fig, overview, loc="outside right center", ncols=1, fontsize=7)
+    overview.set_title("whole motion", fontsize=9)
+    for k, ax in enumerate(zooms):
+        ax.label_outer()
+        if k % cols == 0:  # beside a tall overview label_outer takes these for inner panels
+            ax.yaxis.set_tick_params(labelleft=True)
+            ax.set_ylabel("y [m]", fontsize=8)
+        if k // cols == rows - 1 or k + cols >= KEYFRAMES:
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel("x [m]", fontsize=8)
+    fig.suptitle(f"Arm in the tunnel (cf. Fig. 3.6) — {label}", fontsize=9)
+    save_figure(fig, f"{prefix}_keyframes.png", dpi=100)
 
 
 def plot_joint_angles(prefix: Path, s: dict, phis: list[str], label: str) -> None:
     t = s["t"]
     _panels(
         Path(f"{prefix}_joint_angles.png"),
-        f"Joint angles (ψ1 ≡ 0) — {label}",
+        f"Joint angles (ψ1 ≡ 0)\n{label}",
         [
             (
                 k,
                 [
-                    (t, np.degrees(s[f"q_{k}"]), "-", "simulated"),
-                    (t, np.degrees(s[f"q_desired_{k}"]), "--", "reference"),
+                    (t, np.degrees(s[f"q_{k}"]), "under", "simulated"),
+                    (t, np.degrees(s[f"q_desired_{k}"]), "over", "reference"),
                 ],
             )
             for k in phis
         ],
-        "deg",
+        "φ [deg]",
     )
 
 
@@ -131,12 +195,18 @@ def plot_joint_velocities(prefix: Path, s: dict, phis: list[str], label: str) ->
     t = s["t"]
     _panels(
         Path(f"{prefix}_joint_velocities.png"),
-        f"Joint velocities — {label}",
+        f"Joint velocities\n{label}",
         [
-            (k, [(t, s[f"v_{k}"], "-", "simulated"), (t, s[f"v_desired_{k}"], "--", "reference")])
+            (
+                k,
+                [
+                    (t, s[f"v_{k}"], "under", "simulated"),
+                    (t, s[f"v_desired_{k}"], "over", "reference"),
+                ],
+            )
             for k in phis
         ],
-        "rad/s",
+        "φ̇ [rad/s]",
     )
 
 
@@ -146,18 +216,18 @@ def plot_joint_accelerations(
     t = s["t"]
     _panels(
         Path(f"{prefix}_joint_accelerations.png"),
-        f"Joint accelerations (reference from the exact geometry; {len(events)} jumps) — {label}",
+        f"Joint accelerations (reference from the exact geometry; {len(events)} jumps)\n{label}",
         [
             (
                 k,
                 [
-                    (plan.times, plan.a[:, 3 + j], "-", "reference q̈*"),
-                    (t, s[f"a_sim_{k}"], ":", "simulated (Δq̇/Δt)"),
+                    (t, s[f"a_sim_{k}"], "under", "simulated (Δq̇/Δt)"),
+                    (plan.times, plan.a[:, 3 + j], "over", "reference q̈*"),
                 ],
             )
             for j, k in enumerate(phis)
         ],
-        "rad/s²",
+        "φ̈ [rad/s²]",
     )
 
 
@@ -166,23 +236,25 @@ def plot_joint_torques(prefix: Path, s: dict, phis: list[str], label: str) -> No
     efforts = ["psi1", *phis, "carriage_x", "carriage_y"]
     _panels(
         Path(f"{prefix}_joint_torques.png"),
-        f"Drive torques [N·m] and carriage forces [N] — {label}",
+        f"Drive torques and carriage forces\n{label}",
         [
             (
                 k,
                 [
-                    (t[1:], s[f"torque_{k}"][1:], "-", "simulated"),
-                    (t, s[f"torque_id_{k}"], "--", "inverse dynamics"),
+                    (t[1:], s[f"torque_{k}"][1:], "under", "simulated"),
+                    (t, s[f"torque_id_{k}"], "over", "inverse dynamics"),
                 ],
             )
             for k in efforts
         ],
-        "N·m | N",
+        lambda name: "F [N]" if name.startswith("carriage") else "τ [N·m]",
     )
 
 
 def plot_clearance(prefix: Path, s: dict, scenario, plan, joints: np.ndarray, label: str) -> None:
     import matplotlib.pyplot as plt
+
+    from workbench.plotting import save_figure
 
     t = s["t"]
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
@@ -201,9 +273,7 @@ def plot_clearance(prefix: Path, s: dict, scenario, plan, joints: np.ndarray, la
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle(f"Clearance and contact — {label}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(f"{prefix}_clearance.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, f"{prefix}_clearance.png", dpi=100)
 
 
 def plot_peak_torques(folder: Path, summary: dict) -> None:
@@ -212,6 +282,8 @@ def plot_peak_torques(folder: Path, summary: dict) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from workbench.plotting import plain_log_ticks, save_figure
 
     scales = sorted({r["scale"] for r in summary["runs"].values()})
     fig, axes = plt.subplots(1, len(scales), figsize=(7 * len(scales), 4.5), squeeze=False)
@@ -236,8 +308,10 @@ def plot_peak_torques(folder: Path, summary: dict) -> None:
         )
         ax.set_xticks(np.arange(len(joints)) + 0.4 - width / 2)
         ax.set_xticklabels(joints, rotation=90, fontsize=7)
+        ax.set_xlabel("joint")
         ax.set_ylabel(f"peak |τ| [{unit}]")
         ax.set_yscale("log")
+        plain_log_ticks(ax, x=False)
         ax.grid(alpha=0.3, axis="y")
         ax.legend(fontsize=7)
         first = next(iter(runs.values()))["parameters"]["arm"]
@@ -245,6 +319,4 @@ def plot_peak_torques(folder: Path, summary: dict) -> None:
             f"{first['links']} × {first['link_length']:g} m × {first['link_mass']:g} kg", fontsize=9
         )
     fig.suptitle("Peak drive torque per joint, every run (computed-torque drive)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(folder / "peak_torques.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, folder / "peak_torques.png", dpi=100)

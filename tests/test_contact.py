@@ -52,17 +52,29 @@ def test_default_config_is_the_dissertations_law():
     "field, value, message",
     [
         ("model", "hertz", r"contact.model = 'hertz': must be one of hydroelastic, kelvin_voigt"),
-        ("operating_depth", -0.001, r"contact.operating_depth = -0.001: a finite depth > 0 m"),
-        ("stiffness", 0.0, r"contact.stiffness = 0.0: a finite stiffness > 0 N/m"),
-        ("damping", -1.0, r"contact.damping = -1.0: a finite damping ≥ 0 N·s/m"),
-        ("friction", -0.1, r"contact.friction = -0.1: a finite coefficient ≥ 0"),
+        (
+            "operating_depth",
+            -0.001,
+            r"contact.operating_depth = -0.001: a depth in \[0.0001, 0.03\] m",
+        ),
+        ("stiffness", 0.0, r"contact.stiffness = 0.0: a stiffness in \[1, 1e\+08\] N/m"),
+        ("damping", -1.0, r"contact.damping = -1.0: a damping in \[0, 100000\] N·s/m"),
+        ("friction", -0.1, r"contact.friction = -0.1: a coefficient in \[0, 10\]"),
         (
             "tissue_thickness",
             -0.005,
-            r"contact.tissue_thickness = -0.005: a finite thickness > 0 m",
+            r"contact.tissue_thickness = -0.005: a thickness in \[0.0001, 0.1\] m",
         ),
-        ("bone_stiffness_factor", 0.5, r"contact.bone_stiffness_factor = 0.5: a finite factor > 1"),
-        ("tissue_resolution_hint", float("nan"), r"contact.tissue_resolution_hint = nan: .*> 0 m"),
+        (
+            "bone_stiffness_factor",
+            0.5,
+            r"contact.bone_stiffness_factor = 0.5: a factor in \(1, 10000\]",
+        ),
+        (
+            "tissue_resolution_hint",
+            float("nan"),
+            r"contact.tissue_resolution_hint = nan: .*\[0.0001, 0.25\] m",
+        ),
     ],
 )
 def test_config_validate_names_field_value_and_allowed(field, value, message):

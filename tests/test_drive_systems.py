@@ -141,10 +141,16 @@ def test_default_config_is_the_text_values_and_the_numerical_note():
         (dict(b2=[1000.0] * 7), r"drive\.b2 = .*one value per joint \(6 joints\)"),
         (
             dict(b1=[4000.0] * 5 + [0.0]),
-            r"drive\.b1\[5\] = 0\.0: a finite torque per volt > 0 N·m/V",
+            r"drive\.b1\[5\] = 0\.0: a torque per volt in \[0\.001, 1e\+06\] N·m/V",
         ),
-        (dict(b2=[1000.0, -1.0] + [1000.0] * 4), r"drive\.b2\[1\] = -1\.0: .*≥ 0 N·m·s/rad"),
-        (dict(k1=[100.0] * 3 + [float("nan")] + [90.0] * 2), r"drive\.k1\[3\] = nan: .*≥ 0"),
+        (
+            dict(b2=[1000.0, -1.0] + [1000.0] * 4),
+            r"drive\.b2\[1\] = -1\.0: .*\[0, 100000\] N·m·s/rad",
+        ),
+        (
+            dict(k1=[100.0] * 3 + [float("nan")] + [90.0] * 2),
+            r"drive\.k1\[3\] = nan: .*\[0, 1e\+06\] V/rad",
+        ),
         (dict(k2=[0.2, 0.17, 0.14, -0.11, 0.08, 0.05]), r"drive\.k2\[3\] = -0\.11: .*V·s/rad"),
     ],
 )

@@ -186,7 +186,7 @@ def test_every_ranged_field_rejects_nan_in_one_line_naming_its_key(name, key, va
     [
         ("puma-sphere-force", "path.knots", 1, "path.knots = 1: an integer in [2, 1000]"),
         ("mango-carry", "drive.substeps", 101, "drive.substeps = 101: an integer in [1, 100]"),
-        ("snake-tunnel-lab", "arm.links", 0, "arm.links = 0: a finite integer ≥ 1"),
+        ("snake-tunnel-lab", "arm.links", 0, "arm.links = 0: an integer in [1, 200]"),
     ],
 )
 def test_integer_fields_of_the_schemas(name, key, value, message):

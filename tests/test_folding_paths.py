@@ -192,7 +192,7 @@ def test_default_fold_is_c1_starts_at_the_arm_and_ends_in_plan_path(appendix2, r
     stub = np.linspace(folded.s_mouth - 0.1, folded.s_mouth, 11)
     on_entry_line = tunnel_path.point(0.0) + np.outer(stub - folded.s_mouth, [0, 1])
     assert_allclose(path.point(stub), on_entry_line, atol=1e-14)
-    # The default pose (digest's reading of the mouth): the arm lies horizontal below the mouth,
+    # The default pose (our reading of the dissertation's mouth): the arm lies horizontal below the mouth,
     # heading +x, under wall A (left of x = 0), and one left quarter arc of r turns it up.
     assert_allclose(heading, [1, 0], atol=0)
     assert base[1] < 0 and base[0] + 0.7 < 0  # the tip too lies left of x = 0

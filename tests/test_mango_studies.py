@@ -1,19 +1,25 @@
 """The chapter-2 studies' quick runs write their files, with metrics that match the runs."""
 
+import copy
 import csv
 import json
 
 import numpy as np
 import pytest
 
-from workbench.claims import ClaimResult
+from workbench.claims import CELL_LIMIT, ClaimResult
 from workbench.studies import mango_carry, mango_sweep
 
 
+@pytest.fixture(scope="module")
+def carry_quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reports") / mango_carry.NAME
+    return out, mango_carry.run(out, quick=True)
+
+
 @pytest.mark.slow
-def test_mango_carry_quick(tmp_path):
-    out = tmp_path / mango_carry.NAME
-    summary = mango_carry.run(out, quick=True)
+def test_mango_carry_quick(carry_quick):
+    out, summary = carry_quick
     for name in (
         "summary.json",
         "timeseries.csv",
@@ -48,9 +54,62 @@ def test_mango_carry_quick(tmp_path):
     with open(out / "timeseries.csv") as f:
         header = next(csv.reader(f))
     assert {"t", "box_x", "fx_1", "fx_2", "q1_1", "p_cap1_1"} <= set(header)
-    (result,) = mango_carry.claims(summary)
-    assert isinstance(result, ClaimResult) and result.claim == "C5"
-    assert "1.77 N" in result.ours
+
+
+@pytest.mark.slow
+def test_mango_carry_claims(carry_quick):
+    out, summary = carry_quick
+    results = mango_carry.claims(summary)
+    motion, forces = results
+    assert all(isinstance(r, ClaimResult) for r in results)
+    assert (motion.claim, forces.claim) == ("C5 motion", "C5 forces")
+    # The ideal drive on the table tracks well within the bounds; no case gives the text's
+    # mirrored ±1.6 N pair, but along the grasp line x_G the two start peaks have opposite
+    # signs in every case.
+    assert motion.verdict == "✓" and forces.verdict == "~"
+    assert "reproduced by: no case" in forces.detail
+    assert {(c.case, c.unit) for c in motion.checks} == {
+        ("ideal_table", "mm"),
+        ("ideal_table", "°"),
+    }
+    cases = [c for c, _ in mango_carry.CASES]
+    assert [c.case for c in forces.checks] == [
+        f"{case} in {{{frame}}}" for case in cases for frame in "SG" for _ in range(3)
+    ]
+    assert all(
+        c.passed
+        for c in forces.checks
+        if c.case.endswith("{G}") and c.quantity.endswith("(product)")
+    )
+    assert "1.77 N" in forces.detail and "ideal_lifted" in motion.detail
+    for r in results:
+        assert len(r.ours) < CELL_LIMIT and r.criterion and r.detail, r.claim
+        for link in r.links:
+            assert (out.parent / link).exists(), link
+    assert [r.ours for r in mango_carry.claims(json.loads((out / "summary.json").read_text()))] == [
+        r.ours for r in results
+    ]
+
+
+@pytest.mark.slow
+def test_mango_carry_verdicts_follow_the_measured_values(carry_quick):
+    _, summary = carry_quick
+    flipped = copy.deepcopy(summary)
+    flipped["cases"]["ideal_table"]["metrics"]["tracking_during_move"]["max_position_error_m"] = (
+        2 * mango_carry.POSITION_BOUND
+    )
+    motion, _ = mango_carry.claims(flipped)
+    assert motion.verdict == "~" and not motion.checks[0].passed
+    # Start peaks of the text's size, opposite in sign, in every case and frame: all pass.
+    mirrored = copy.deepcopy(summary)
+    for data in mirrored["cases"].values():
+        f = data["metrics"]["grasp_forces_N"]
+        for frame in "SG":
+            f[f"mango1_{frame}_x"]["start_peak"]["value"] = mango_carry.TEXT_PEAK_OX
+            f[f"mango2_{frame}_x"]["start_peak"]["value"] = -mango_carry.TEXT_PEAK_OX
+    _, forces = mango_carry.claims(mirrored)
+    assert forces.verdict == "✓"
+    assert mango_carry.claims(summary)[1].verdict == "~"  # the copies left the run alone
 
 
 @pytest.mark.slow

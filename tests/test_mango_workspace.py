@@ -1,5 +1,6 @@
 """ManGo workspace metrics (claim C6) and the mango-workspace study."""
 
+import copy
 import json
 
 import numpy as np
@@ -8,6 +9,7 @@ from numpy.testing import assert_allclose
 from scipy.optimize import minimize
 
 from workbench import mango_workspace as ws
+from workbench.claims import CELL_LIMIT
 from workbench.errors import WorkbenchInputError
 from workbench.kinematics import mango
 from workbench.studies import mango_workspace as study
@@ -173,10 +175,49 @@ def test_study_quick_run_writes_files_matching_the_metrics(tmp_path):
     assert table["outside Q2 elbow+1"]["covered_fraction"] == pytest.approx(
         direct["covered_fraction"]
     )
-    claim = study.claims(summary)[0]
-    assert claim.claim == "C6" and claim.holds is False
-    assert "Partly" in claim.ours and "89.89°" in claim.ours and "0.8208 m" in claim.ours
-    assert study.claims(saved)[0].ours == claim.ours  # from the JSON as the report reads it
+    travel, strokes = study.claims(summary)
+    assert (travel.claim, strokes.claim) == ("C6 travel", "C6 strokes")
+    # The square fits the stated travel; the text's strokes leave part of it uncovered,
+    # the far corner at any turn.
+    assert travel.verdict == "✓" and strokes.verdict == "✗"
+    assert [(c.quantity, c.unit) for c in travel.checks] == [
+        ("θ1 span the square needs", "°"),
+        ("θ2 span the square needs", "°"),
+        ("grid points beyond the arm's reach", ""),
+    ]
+    assert [c.threshold for c in travel.checks[:2]] == [95.0, 130.0]
+    assert [c.case for c in strokes.checks] == [
+        "outside Q2, elbow +1",
+        "outside Q2, elbow +1",
+        "outside Q2, elbow +1",
+        "outside Q2, any turn",
+        f"outside Q2 turned by ψ = {saved['headline']['turned_to_fit']['psi_deg']:.2f}°, elbow +1",
+    ]
+    assert strokes.checks[0].measured == pytest.approx(direct["covered_fraction"])
+    assert "89.89°" in strokes.detail and "0.8208 m" in strokes.detail
+    for r in (travel, strokes):
+        assert len(r.ours) < CELL_LIMIT and r.criterion and r.detail, r.claim
+        for link in r.links:
+            assert (out.parent / link).exists(), link
+    # From the JSON as the report reads it.
+    assert [r.ours for r in study.claims(saved)] == [travel.ours, strokes.ours]
+
+
+def test_study_verdicts_follow_the_measured_values(tmp_path):
+    summary = study.run(tmp_path / study.NAME, quick=True)
+    flipped = copy.deepcopy(summary)
+    flipped["headline"]["travel"]["elbow+1"]["span_deg"][1] = 131.0  # beyond 130°
+    travel, _ = study.claims(flipped)
+    assert travel.verdict == "~" and not travel.checks[1].passed
+    # Every point covered, both joints in range, nothing beyond the reach, turned or not.
+    covered = copy.deepcopy(summary)
+    h = covered["headline"]
+    h["elbow+1"]["covered_fraction"] = h["turned_to_fit"]["covered_fraction"] = 1.0
+    h["elbow+1"]["least_joint_margin_deg"] = [1.0, 1.0]
+    h["fraction_beyond_stroke_reach"] = 0.0
+    _, strokes = study.claims(covered)
+    assert strokes.verdict == "✓"
+    assert [r.verdict for r in study.claims(summary)] == ["✓", "✗"]
 
 
 def test_study_rejects_bad_overrides(tmp_path):

@@ -94,7 +94,11 @@ def test_params_load_as_typed_yaml():
 @pytest.mark.parametrize(
     "part, change, message",
     [
-        ("cylinder", {"bore": 0.0}, r"pneumatic\.cylinder\.bore = 0\.0: a finite diameter > 0 m"),
+        (
+            "cylinder",
+            {"bore": 0.0},
+            r"pneumatic\.cylinder\.bore = 0\.0: a diameter in \[0\.002, 0\.5\] m",
+        ),
         ("cylinder", {"bore": -0.03}, r"pneumatic\.cylinder\.bore = -0\.03"),
         (
             "cylinder",
@@ -119,7 +123,7 @@ def test_params_load_as_typed_yaml():
         (
             "air",
             {"atmospheric_pressure": "1 bar"},
-            r"atmospheric_pressure = '1 bar': a finite absolute pressure > 0 Pa",
+            r"atmospheric_pressure = '1 bar': an absolute pressure in \[10000, 200000\] Pa",
         ),
         ("valve", {"nominal_flow_rate": 0.0}, r"pneumatic\.valve\.nominal_flow_rate = 0\.0"),
         ("valve", {"laminar_pressure_ratio": 0.5}, r"laminar_pressure_ratio = 0\.5: .*critical"),

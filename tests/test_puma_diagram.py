@@ -94,9 +94,11 @@ def test_monitor_torque_holds_gravity_at_rest():
     """At rest the drive torque M of (8) equals the gravity torque plus the contact's."""
     entry, scenario = _kv()
     t_dwell_end = scenario.path.approach_time + scenario.path.dwell_time
+    # The softest tissue allowed (1 N/m): 2 mN at the 2 mm immersion, a torque far under the
+    # tolerance, so the drive holds gravity alone.
     run, built = entry.simulate(
         entry.load(
-            {"contact.model": "kelvin_voigt", "duration": t_dwell_end, "contact.stiffness": 1.0e-3}
+            {"contact.model": "kelvin_voigt", "duration": t_dwell_end, "contact.stiffness": 1.0}
         )
     )
     plant = built.plant
@@ -106,3 +108,12 @@ def test_monitor_torque_holds_gravity_at_rest():
     )
     tau_g = plant.CalcGravityGeneralizedForces(context)[:6]
     assert_allclose(run.torque[-1], -tau_g, atol=0.05 + 0.01 * np.abs(tau_g).max())
+
+
+def test_the_logged_torque_at_t0_is_the_drive_s_not_a_zero_programme_s():
+    """The arm starts at rest on the programme's first sample, so the PD torque the drive
+    applies over the first step is ~0; a monitor hold left at zero would log ~1e6 N·m."""
+    entry, scenario = _kv({"duration": 0.01})
+    run, _ = entry.simulate(scenario)
+    assert np.abs(run.torque[0]).max() < 0.1
+    assert np.abs(run.torque[1:]).max() < 100.0  # the run itself: gravity-scale torques

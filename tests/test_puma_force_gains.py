@@ -3,13 +3,14 @@
 One quick run (6 force steps on the PUMA, ≈ 12 s serial) backs every test.
 """
 
+import copy
 import csv
 import json
 import math
 
 import pytest
 
-from workbench.claims import ClaimResult
+from workbench.claims import CELL_LIMIT, ClaimResult
 from workbench.studies import puma_force_gains as study
 
 
@@ -108,11 +109,44 @@ def test_overshoot_falls_as_zeta_rises(result):
 
 @pytest.mark.slow
 def test_claim_c4(result):
-    _, summary = result
+    out, summary = result
     (c,) = study.claims(summary)
     assert isinstance(c, ClaimResult) and c.claim == "C4"
     best = summary["fastest_non_oscillating"]["2500"]
     # quick ζ ∈ {0.3, 0.5, 1}: 0.5 (≈ 0.1 % overshoot) beats ζ = 1, so C4 fails on nominal ζ
     assert best["zeta"] == 0.5 and best["t_s"] < 0.7 * best["t_s_at_zeta_1"]
-    assert c.holds is False
+    assert c.verdict == "✗"
+    assert len(c.ours) < CELL_LIMIT
     assert "ζ_eq" in c.ours and math.isfinite(best["zeta_eq"])
+    # One check per ζ sweep, on the nominal ζ of its fastest response below the limit.
+    assert [(k.case, k.comparison, k.threshold) for k in c.checks] == [
+        (f"ζ sweep at k_pf = {k:g} 1/s²", "==", 1.0) for k in study.QUICK_ZETA_K_PF
+    ]
+    assert [k.measured for k in c.checks] == [
+        summary["fastest_non_oscillating"][f"{k:g}"]["zeta"] for k in study.QUICK_ZETA_K_PF
+    ]
+    assert "ζ_eff" in c.detail and c.criterion
+    for link in c.links:  # relative to the reports folder, the study folder's parent
+        assert (out.parent / link).is_file(), link
+
+
+@pytest.mark.slow
+def test_claim_c4_follows_the_fastest_zeta(result):
+    _, summary = result
+    (before,) = study.claims(summary)
+    critical = copy.deepcopy(summary)
+    for best in critical["fastest_non_oscillating"].values():
+        best["zeta"] = 1.0
+    (at_one,) = study.claims(critical)
+    assert at_one.verdict == "✓" != before.verdict
+    # The measured nominal ζ back in one sweep fails its check again.
+    key = next(iter(critical["fastest_non_oscillating"]))
+    critical["fastest_non_oscillating"][key]["zeta"] = summary["fastest_non_oscillating"][key][
+        "zeta"
+    ]
+    (again,) = study.claims(critical)
+    assert not again.checks[0].passed and again.verdict != "✓"
+    # A sweep with no case under the limit cannot confirm C4.
+    critical["fastest_non_oscillating"][key] = {}
+    (empty,) = study.claims(critical)
+    assert not empty.checks[0].passed and math.isnan(empty.checks[0].measured)

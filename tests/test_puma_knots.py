@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 
@@ -218,4 +219,49 @@ def test_friction_adds_saps_sliding_term_and_claim_holds(quick_summary):
         assert lift == pytest.approx(r["sap_friction_normal_N"], rel=0.15)
         assert r["peak_error_over_knots_N"] == pytest.approx(r["predicted_error_N"], rel=0.10)
     (claim,) = puma_knots.claims(summary)
-    assert claim.claim == "C3" and claim.holds is True
+    assert claim.claim == "C3" and claim.verdict == "✓"
+
+
+@pytest.mark.slow
+def test_claim_c3_checks_every_n_of_both_kelvin_voigt_groups(quick_summary):
+    from workbench.claims import CELL_LIMIT
+    from workbench.studies import puma_knots
+
+    out, summary = quick_summary
+    (claim,) = puma_knots.claims(summary)
+    assert len(claim.ours) < CELL_LIMIT
+    tol = puma_knots.TOLERANCE
+    # Two checks per n (the error against c·x1, its ratio against m) in each Kelvin–Voigt
+    # group; hydroelastic is not judged (a quick run has none).
+    expected = [
+        f"{g}, n = {n}" for g in ("kv", "kv_frictionless") for n in puma_knots.QUICK_SEGMENTS
+    ]
+    assert [c.case for c in claim.checks] == [case for case in expected for _ in range(2)]
+    assert all(c.comparison == "in" and c.threshold == (-tol, tol) for c in claim.checks)
+    for check in claim.checks:
+        group, n = check.case.split(", n = ")
+        row = summary["cases"][group][n]
+        assert check.measured in {
+            row["deviation_peak_over_knots"] if group == "kv" else row["deviation_peak"],
+            row["deviation_ratio_over_knots_vs_m"]
+            if group == "kv"
+            else row["deviation_ratio_peak_vs_m"],
+        }
+    assert "n=3:" in claim.detail and claim.criterion
+    for link in claim.links:  # relative to the reports folder, the study folder's parent
+        assert (out.parent / link).is_file(), link
+
+
+@pytest.mark.slow
+def test_claim_c3_fails_when_one_n_strays_from_formula_7(quick_summary):
+    from workbench.studies import puma_knots
+
+    _, summary = quick_summary
+    (before,) = puma_knots.claims(summary)
+    n = str(summary["segments"][-1])
+    flipped = copy.deepcopy(summary)
+    flipped["cases"]["kv"][n]["deviation_peak_over_knots"] = 2 * summary["tolerance"]
+    (after,) = puma_knots.claims(flipped)
+    failed = [c for c, old in zip(after.checks, before.checks) if c.passed != old.passed]
+    assert [(c.case, c.passed) for c in failed] == [(f"kv, n = {n}", False)]
+    assert before.verdict == "✓" and after.verdict == "~"

@@ -1,4 +1,4 @@
-"""Tests of study `puma-tissue` and its closed forms (law 9, digest "Tool and work surfaces")."""
+"""Tests of study `puma-tissue` and its closed forms (law 9, docs/dissertation.md, "Tool and work surfaces")."""
 
 import csv
 import json

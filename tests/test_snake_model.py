@@ -191,13 +191,13 @@ def test_clearance_monitor_sees_penetration(lab):
 @pytest.mark.parametrize(
     "overrides, message",
     [
-        ({"arm.link_length": 0.0}, r"arm\.link_length = 0\.0: a finite length > 0 m"),
+        ({"arm.link_length": 0.0}, r"arm\.link_length = 0\.0: a length in \[0\.001, 10\] m"),
         ({"arm.link_length": -0.1}, r"arm\.link_length = -0\.1"),
-        ({"arm.link_mass": 0.0}, r"arm\.link_mass = 0\.0: a finite mass > 0 kg"),
+        ({"arm.link_mass": 0.0}, r"arm\.link_mass = 0\.0: a mass in \[0\.001, 1000\] kg"),
         ({"arm.link_masses": [0.1, 0.2]}, r"arm\.link_masses = .*7 masses"),
         (
             {"arm.link_lengths": [0.1] * 6 + [-0.1]},
-            r"arm\.link_lengths\[6\] = -0\.1: a finite length > 0 m",
+            r"arm\.link_lengths\[6\] = -0\.1: a length in \[0\.001, 10\] m",
         ),
         ({"arm.link_radius": 0.05}, r"arm\.link_radius = 0\.05"),
         ({"arm.links": 0}, r"arm\.links = 0"),

@@ -1,11 +1,13 @@
 """The chapter-3 studies' quick runs: they write CSV, PNG and summary.json, state the gravity
 assumption, and their claims carry the measured numbers (C7–C9)."""
 
+import copy
 import csv
 import json
 
 import pytest
 
+from workbench.claims import CELL_LIMIT
 from workbench.snake_metrics import KGF, horizontal_static_torques
 
 
@@ -77,16 +79,57 @@ def test_snake_tunnel_quick_numbers(tunnel_quick):
 def test_snake_tunnel_claims_carry_the_numbers(tunnel_quick):
     from workbench.studies import snake_tunnel
 
-    _, summary = tunnel_quick
-    c7, c8, c9 = snake_tunnel.claims(summary)
-    assert (c7.claim, c8.claim, c9.claim) == ("C7", "C8", "C9")
-    assert c7.holds is True and c8.holds is True and c9.holds is True
+    out, summary = tunnel_quick
+    results = snake_tunnel.claims(summary)
+    c7, c8, c9 = results  # quick: the lab arm only, so no "C9 UM"
+    assert (c7.claim, c8.claim, c9.claim) == ("C7", "C8", "C9 lab")
+    assert [r.verdict for r in results] == ["✓", "✓", "✓"]
+    runs = list(summary["runs"])
+    assert [(c.case, c.unit) for c in c7.checks] == [
+        (run, unit) for run in runs for unit in ("mm", "N")
+    ]
+    assert [c.case for c in c8.checks] == [run for run in runs for _ in range(7)]
+    assert [(c.case, c.comparison, c.threshold, c.unit) for c in c9.checks] == [
+        (run, "<=", pytest.approx(45.0), "kgf·cm") for run in runs
+    ]
     plane = summary["runs"]["lab_folded_in_plane"]
+    assert c9.checks[0].measured == pytest.approx(plane["peak_kgf_cm"])
     assert f"{plane['peak_kgf_cm']:.1f} kgf·cm" in c9.ours
     assert f"{plane['clearance']['min_surface_clearance_m'] * 1e3:.2f} mm" in c7.ours
-    assert "test_every_link_clears_every_wall_in_random_tunnels" in c7.ours
-    assert "in_plane" in c9.ours and "normal" in c9.ours
+    assert "test_every_link_clears_every_wall_in_random_tunnels" in c7.detail
+    assert "in_plane" in c9.detail and "normal" in c9.detail
     assert str(plane["jumps"]["count"]) in c8.ours
+    assert {f"snake-tunnel/jumps_{run}.csv" for run in runs} <= set(c8.links)
+    for r in results:
+        assert len(r.ours) < CELL_LIMIT and r.criterion and r.detail, r.claim
+        for link in r.links:
+            assert (out.parent / link).exists(), link
+
+
+@pytest.mark.slow
+def test_snake_tunnel_verdicts_follow_the_measured_values(tunnel_quick):
+    from workbench.studies import snake_tunnel
+
+    _, summary = tunnel_quick
+    flipped = copy.deepcopy(summary)
+    plane = flipped["runs"]["lab_folded_in_plane"]
+    plane["max_contact_force_N"] = 0.5
+    plane["continuity"]["a_step_shrink"] = snake_tunnel.REFINE  # q̈ steps shrinking: no jumps
+    c7, c8, c9 = snake_tunnel.claims(flipped)
+    assert (c7.verdict, c8.verdict, c9.verdict) == ("~", "~", "✓")
+    assert [c.passed for c in c7.checks[:2]] == [True, False]
+    # Two runs relabelled as the UM arm, one within 60 kgf·m and one above: "C9 UM" is ~.
+    um = copy.deepcopy(summary)
+    bound = snake_tunnel.BOUNDS_N_M["um"]
+    for (run_id, r), peak in zip(list(um["runs"].items()), (0.5 * bound, bound)):
+        um["runs"][run_id] = {**r, "scale": "um", "bound_N_m": bound, "peak_N_m": peak}
+    *_, c9_um = snake_tunnel.claims(um)
+    assert c9_um.claim == "C9 UM" and c9_um.verdict == "~"
+    assert [(c.measured, c.comparison, c.unit) for c in c9_um.checks] == [
+        (pytest.approx(30.0), "<", "kgf·m"),
+        (pytest.approx(60.0), "<", "kgf·m"),  # the text's bound is strict
+    ]
+    assert [r.verdict for r in snake_tunnel.claims(summary)] == ["✓", "✓", "✓"]
 
 
 @pytest.mark.slow
@@ -124,4 +167,23 @@ def test_snake_links_quick(tmp_path, tunnel_quick):
     clear = summary["headline"]["clearance_by_radius_m"]
     assert clear["0.057"] == pytest.approx(0.023, abs=1e-9)
     assert max(clear.values()) == clear["0.057"]
-    assert "gravity in_plane" in snake_links.claims(summary)[0].ours
+    (c9,) = snake_links.claims(summary)
+    # The text's 7 links keep within 45 kgf·cm at every radius, under both gravities.
+    assert c9.claim == "C9 lab" and c9.verdict == "✓"
+    assert [c.case for c in c9.checks] == [
+        f"n = 7, r = {cases[f'n7_r{i}']['radius']:.3f} m, gravity {g}"
+        for g in ("in_plane", "normal")
+        for i in (1, 4, 9)
+    ]
+    assert {(c.comparison, c.unit) for c in c9.checks} == {("<=", "kgf·cm")}
+    assert c9.checks[0].measured == pytest.approx(cases["n7_r1"]["peak_in_plane_kgf_cm"])
+    assert len(c9.ours) < CELL_LIMIT and "gravity in_plane" in c9.detail
+    for link in c9.links:
+        assert (out.parent / link).exists(), link
+    flipped = copy.deepcopy(summary)
+    flipped["cases"]["n7_r4"]["peak_normal_N_m"] = 0.46 * KGF  # 46 kgf·cm
+    assert snake_links.claims(flipped)[0].verdict == "~"
+    # A rejected n = 7 case has no peak: its checks fail.
+    flipped["cases"]["n7_r1"]["status"] = "failed"
+    assert sum(not c.passed for c in snake_links.claims(flipped)[0].checks) == 3
+    assert snake_links.claims(summary)[0].verdict == "✓"

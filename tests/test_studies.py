@@ -1,10 +1,12 @@
 """Studies end to end (quick mode): files written, and the physics they report."""
 
+import copy
 import json
 import math
 
 import pytest
 
+from workbench.claims import CELL_LIMIT
 from workbench.studies import get_study
 
 
@@ -12,11 +14,67 @@ def _files(folder):
     return {p.name for p in folder.iterdir()}
 
 
-@pytest.mark.slow
-def test_puma_force_position_vs_force_control(tmp_path):
+def _assert_links_exist(claim, out):
+    """Links are relative to the reports folder, the parent of the study's folder."""
+    assert claim.links
+    for link in claim.links:
+        assert (out.parent / link).is_file(), link
+
+
+@pytest.fixture(scope="module")
+def puma_force_run(tmp_path_factory):
     study = get_study("puma-force")
-    out = tmp_path / "puma-force"
-    summary = study.run(out, quick=True, executor="process:2")
+    out = tmp_path_factory.mktemp("reports") / "puma-force"
+    return study, out, study.run(out, quick=True, executor="process:2")
+
+
+@pytest.fixture(scope="module")
+def puma_position_run(tmp_path_factory):
+    study = get_study("puma-position")
+    out = tmp_path_factory.mktemp("reports") / "puma-position"
+    return study, out, study.run(out, quick=True, executor="serial")
+
+
+@pytest.mark.slow
+def test_puma_position_claim_c1(puma_position_run):
+    from workbench.studies import puma_position
+
+    study, out, summary = puma_position_run
+    (claim,) = study.claims(summary)
+    assert claim.claim == "C1" and claim.verdict == "✓"
+    assert len(claim.ours) < CELL_LIMIT and "\n" not in claim.ours
+    assert [(c.case, c.comparison, c.threshold) for c in claim.checks] == [
+        (case, "<=", puma_position.NEARLY_CONSTANT)
+        for case in ("sphere_hydroelastic", "sphere_kelvin_voigt")
+    ]
+    for check in claim.checks:
+        f = summary["cases"][check.case]["metrics"]["normal_force_N"]
+        assert check.measured == pytest.approx(
+            max(f["max"] - f["mean"], f["mean"] - f["min"]) / f["mean"]
+        )
+    assert "c·h" in claim.detail and claim.criterion
+    _assert_links_exist(claim, out)
+
+
+@pytest.mark.slow
+def test_puma_position_claim_c1_fails_with_a_spread_force(puma_position_run):
+    from workbench.studies import puma_position
+
+    study, _, summary = puma_position_run
+    (before,) = study.claims(summary)
+    assert before.checks[0].passed
+    flipped = copy.deepcopy(summary)
+    f = flipped["cases"][before.checks[0].case]["metrics"]["normal_force_N"]
+    f["max"] = f["mean"] * (1 + 2 * puma_position.NEARLY_CONSTANT)
+    (after,) = study.claims(flipped)
+    assert not after.checks[0].passed
+    assert [c.passed for c in after.checks[1:]] == [c.passed for c in before.checks[1:]]
+    assert after.verdict != before.verdict
+
+
+@pytest.mark.slow
+def test_puma_force_position_vs_force_control(puma_force_run):
+    study, out, summary = puma_force_run
     assert {"cases.csv", "force.png", "tool_joint.png", "summary.json", "series"} <= _files(out)
     assert json.loads((out / "summary.json").read_text())["study"] == "puma-force"
     p, f = (
@@ -32,8 +90,48 @@ def test_puma_force_position_vs_force_control(tmp_path):
     # Position–force control holds f_d far better, with the tool joint doing the work.
     assert f["max_rel_error"] < 0.1 < 1.0 < p["max_rel_error"]
     assert f["tool_stroke_range_mm"] == pytest.approx(x1 * 1e3, rel=0.25)
-    claim = study.claims(summary)[0]
-    assert claim.claim == "C2" and "kelvin_voigt" in claim.ours
+
+
+@pytest.mark.slow
+def test_puma_force_claim_c2(puma_force_run):
+    from workbench.studies import puma_force
+
+    study, out, summary = puma_force_run
+    (claim,) = study.claims(summary)
+    assert claim.claim == "C2" and claim.verdict == "✓"
+    assert len(claim.ours) < CELL_LIMIT and "kelvin_voigt" in claim.ours
+    # Judged on Kelvin–Voigt only; quick runs have no hydroelastic case to report.
+    assert [(c.case, c.comparison) for c in claim.checks] == [
+        ("position/kelvin_voigt", "in"),
+        ("position_force/kelvin_voigt", "<="),
+    ]
+    position, forced = claim.checks
+    band = puma_force.POSITION_ERROR_TOLERANCE * puma_force.POSITION_ERROR_CLAIM
+    assert position.threshold == pytest.approx(
+        (puma_force.POSITION_ERROR_CLAIM - band, puma_force.POSITION_ERROR_CLAIM + band)
+    )
+    assert forced.threshold == puma_force.FORCE_ERROR_CLAIM
+    for check in claim.checks:
+        assert check.quantity.startswith("max |f − f_d| / f_d")
+        assert check.measured == summary["cases"][check.case]["max_rel_error"]
+    assert "RMS" in claim.detail
+    _assert_links_exist(claim, out)
+
+
+@pytest.mark.slow
+def test_puma_force_claim_c2_fails_with_a_large_force_error(puma_force_run):
+    from workbench.studies import puma_force
+
+    study, _, summary = puma_force_run
+    (before,) = study.claims(summary)
+    assert before.checks[1].passed
+    flipped = copy.deepcopy(summary)
+    flipped["cases"]["position_force/kelvin_voigt"]["max_rel_error"] = (
+        2 * puma_force.FORCE_ERROR_CLAIM
+    )
+    (after,) = study.claims(flipped)
+    assert not after.checks[1].passed and after.checks[0].passed == before.checks[0].passed
+    assert after.verdict != before.verdict
 
 
 @pytest.mark.slow
@@ -75,11 +173,14 @@ def broken_case(params):
     raise RuntimeError("boom")
 
 
-def test_failed_study_leaves_nothing(tmp_path, monkeypatch):
+def test_a_study_whose_every_case_fails_says_so_in_its_folder(tmp_path, monkeypatch):
     import workbench.studies.puma_force as puma_force
+    from workbench.errors import StudyIncomplete
 
     monkeypatch.setattr(puma_force, "case", broken_case)
-    with pytest.raises(Exception, match="boom"):
+    with pytest.raises(StudyIncomplete, match="boom"):
         puma_force.run(tmp_path / "puma-force", quick=True, executor="serial")
-    assert not (tmp_path / "puma-force").exists()
-    assert [p for p in tmp_path.iterdir() if not p.name.startswith(".")] == []
+    summary = json.loads((tmp_path / "puma-force" / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert {c["status"] for c in summary["cases"].values()} == {"error"}
+    assert [p for p in tmp_path.iterdir() if p.name.startswith(".")] == []

@@ -1,4 +1,4 @@
-"""Tests of the knot-point surface paths and their joint programme (digest "Trajectory
+"""Tests of the knot-point surface paths and their joint programme (docs/dissertation.md, "Trajectory
 planning", formula (7)).
 
 Independent references: the sphere's geometry in closed form, the zSurface's foot points from
@@ -358,8 +358,8 @@ def test_auto_branch_has_the_widest_joint_limit_margin_and_a_named_branch_is_hon
         ({"depth": -0.001}, r"path\.depth = -0\.001: a depth in \[0, 0\.05\] m"),
         ({"surface": "cube"}, r"path\.surface = 'cube': one of sphere, zsurface"),
         ({"interpolation": "bezier"}, r"path\.interpolation = 'bezier': one of segments, spline"),
-        ({"arc_angle": 3.2}, r"path\.arc_angle = 3\.2: an angle in \(0, 3\.14159\] rad"),
-        ({"traverse_time": 0.0}, r"path\.traverse_time = 0\.0: a finite time > 0 s"),
+        ({"arc_angle": 3.2}, r"path\.arc_angle = 3\.2: an angle in \[0\.001, 3\.14159\] rad"),
+        ({"traverse_time": 0.0}, r"path\.traverse_time = 0\.0: a time in \[0\.01, 3600\] s"),
     ],
 )
 def test_bad_config_names_parameter_value_and_what_is_allowed(changes, message):

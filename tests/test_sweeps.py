@@ -426,16 +426,30 @@ def test_dask_without_dask_installed_says_how_to_get_it(monkeypatch):
         make_executor(dask="local:2")
 
 
-def test_a_failed_case_raises_naming_the_counts_and_the_first_failure():
+def test_a_failed_case_raises_naming_the_counts_and_the_failed_cases():
+    from workbench.errors import StudyIncomplete
     from workbench.sweeps.results import CaseRecord, SweepResult
 
     def record(index, status, error=""):
-        return CaseRecord(index, "ab"[index], {}, {}, status, error, 0.0)
+        return CaseRecord(index, f"c{index}", {"k": index}, {"f": 1.0}, status, error, 0.0)
 
     ok, bad = record(0, "ok"), record(1, "error", "ValueError: x")
     SweepResult([ok], ()).raise_if_failed("demo")  # nothing failed: no exception
-    with pytest.raises(
-        RuntimeError,
-        match=r"^demo: 2 cases: 1 ok, 1 error; first: b: ValueError: x \(see errors.txt\)$",
-    ):
+    with pytest.raises(StudyIncomplete) as error:
         SweepResult([ok, bad], ()).raise_if_failed("demo")
+    assert str(error.value) == (
+        "demo: 2 cases: 1 ok, 1 error; failed: c1 (error); first error: ValueError: x "
+        "(the finished cases are kept; tracebacks in errors.txt)"
+    )
+    assert error.value.summary["complete"] is False
+    assert error.value.summary["cases"]["c0"] == {
+        "params": {"k": 0},
+        "status": "ok",
+        "error": "",
+        "metrics": {"f": 1.0},
+    }
+    many = [ok] + [record(i, "diverged", "NaN") for i in range(1, 8)]
+    with pytest.raises(
+        StudyIncomplete, match=r"failed: c1 \(diverged\), .*c5 \(diverged\) and 2 more;"
+    ):
+        SweepResult(many, ()).raise_if_failed("demo")

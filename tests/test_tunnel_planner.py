@@ -20,11 +20,11 @@ from workbench.planning.tangent_arc import (
 )
 from workbench.planning.tunnel import LEFT, RIGHT, TunnelConfig, check_tunnel, load_tunnel, scaled
 
-# Appendix 2, as printed in the digest [m].
+# Appendix 2, as printed in the dissertation [m].
 WALL_A = [(-0.16, 0.16), (-0.16, 0), (0, 0), (0, 0.22), (0.16, 0.22), (0.16, 0)]
 WALL_B = [(0.08, 0.14), (0.08, -0.08), (0.24, -0.08), (0.24, 0.3), (-0.08, 0.3), (-0.08, 0.08)]
 CORNERS = [(0.08, 0), (0.08, 0.14), (0.16, 0), (0.16, 0.22), (0, 0.22), (-0.08, 0.08)]
-WIDTH = 0.08  # the serpentine corridor's width in the digest's reading
+WIDTH = 0.08  # the serpentine corridor's width in the dissertation's reading
 
 
 def _distance_to_walls(points: np.ndarray, walls) -> np.ndarray:
@@ -47,7 +47,7 @@ def appendix2() -> TunnelConfig:
     return load_tunnel("appendix2")
 
 
-def test_appendix2_yaml_is_the_digest(appendix2):
+def test_appendix2_yaml_is_the_printed_table(appendix2):
     assert_allclose(appendix2.wall_a, WALL_A, atol=0)
     assert_allclose(appendix2.wall_b, WALL_B, atol=0)
     assert_allclose(appendix2.corners, CORNERS, atol=0)
@@ -66,7 +66,7 @@ def test_appendix2_radii_family():
     assert_allclose(appendix2_radii(1.0), 10 * r, rtol=1e-14)
 
 
-def test_appendix2_turns_match_the_digest_reading(appendix2):
+def test_appendix2_turns_match_the_printed_reading(appendix2):
     # Up, U-turn right over B's end (0.08, 0.14), U-turn left under A's end (0.16, 0), left turns
     # at (0.16, 0.22) and (0, 0.22), U-turn right under B's end (−0.08, 0.08).
     assert check_tunnel(appendix2).tolist() == [RIGHT, RIGHT, LEFT, LEFT, LEFT, RIGHT]
@@ -162,7 +162,7 @@ def test_appendix2_path_stays_inside_the_corridor(appendix2, radius):
     assert_allclose(path.tangent(0.0), [0, 1], atol=1e-15)
     assert_allclose(points[-1], [-0.08 - radius, 0.08], atol=1e-12)
     assert_allclose(path.tangent(path.length), [0, 1], atol=1e-12)
-    # The digest's reading: up x∈(0, .08), down x∈(.08, .16), up x∈(.16, .24), left y∈(.22, .3),
+    # The dissertation's reading: up x∈(0, .08), down x∈(.08, .16), up x∈(.16, .24), left y∈(.22, .3),
     # down x∈(−.08, 0), up x∈(−.16, −.08) — the vertical and horizontal straight pieces in order.
     straight = [p for p in path.pieces if isinstance(p, Segment)]
     axis_aligned = [(p.start + p.end) / 2 for p in straight if np.isclose(abs(p.heading).max(), 1)]
@@ -192,7 +192,7 @@ def _appendix2_with(**changes) -> TunnelConfig:
             {"link_length": 0.161},
             r"narrowest width = 0\.08 m: must exceed half the longest link, l/2 = 0\.0805 m",
         ),
-        ({"link_length": 0.0}, r"tunnel\.link_length = 0\.0: must be a length > 0"),
+        ({"link_length": 0.0}, r"tunnel\.link_length = 0\.0: a length in \[0\.001, 10\] m"),
         ({"link_length": -0.1}, r"tunnel\.link_length = -0\.1"),
         ({"corners": _lists(CORNERS[:2] + [(0.08, 0.2)] + CORNERS[2:])}, r"corners\[1\]–\[2\]"),
         ({"corners": _lists([CORNERS[i] for i in (0, 1, 3, 2, 4, 5)])}, "out of path order"),

@@ -17,6 +17,8 @@ from pydrake.geometry import GeometryId, QueryObject
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
+from workbench.systems.lifetime import weak_method
+
 
 class ClearanceMonitor(LeafSystem):
     """The least signed distance between any link and any wall [m] (< 0: penetration).
@@ -43,6 +45,8 @@ class ClearanceMonitor(LeafSystem):
             narrowest width: inside the corridor every link has a wall nearer than that).
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         link_geometries: list[GeometryId],
@@ -60,13 +64,13 @@ class ClearanceMonitor(LeafSystem):
         self.clearance = self.DeclareVectorOutputPort(
             "clearance",
             1,
-            self._CalcClearance,
+            weak_method(self._CalcClearance),
             prerequisites_of_calc={self._query.ticket()},
         )
         self.link_clearance = self.DeclareVectorOutputPort(
             "link_clearance",
             self._n,
-            self._CalcLinkClearance,
+            weak_method(self._CalcLinkClearance),
             prerequisites_of_calc={self._query.ticket()},
         )
 
@@ -124,6 +128,8 @@ class ContactForceMonitor(LeafSystem):
     a brief touch between two log samples is not missed).
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(self, period: float):
         super().__init__()
         self._results = self.DeclareAbstractInputPort(
@@ -136,22 +142,24 @@ class ContactForceMonitor(LeafSystem):
         self.contact_force = self.DeclareVectorOutputPort(
             "contact_force",
             1,
-            lambda context, output: output.SetAtIndex(
-                0, largest_contact_force(self._results.Eval(context))
-            ),
+            weak_method(self._CalcContactForce),
             prerequisites_of_calc={self._results.ticket()},
         )
         self.max_contact_force = self.DeclareVectorOutputPort(
             "max_contact_force",
             1,
-            lambda context, output: output.SetFromVector(
-                context.get_discrete_state(self._max).value()
-            ),
+            weak_method(self._CalcMaxContactForce),
             prerequisites_of_calc={self.discrete_state_ticket(self._max)},
         )
 
     def get_contact_results_input_port(self):
         return self._results
+
+    def _CalcContactForce(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, largest_contact_force(self._results.Eval(context)))
+
+    def _CalcMaxContactForce(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(context.get_discrete_state(self._max).value())
 
     def _Update(self, context: Context, state) -> None:
         results: ContactResults = self._results.Eval(context)

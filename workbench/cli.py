@@ -8,14 +8,22 @@ place in `workbench` that reaches up to `workbench.diagrams` and `workbench.stud
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
+import signal
 import sys
 import time
 from pathlib import Path
 
 from workbench import __version__
-from workbench.errors import WorkbenchInputError, bad_value
+from workbench.errors import (
+    SimulationDiverged,
+    StudyIncomplete,
+    Terminated,
+    WorkbenchInputError,
+    bad_value,
+)
 from workbench.progress import clock as _clock
 
 DEFAULT_REPORTS = Path("reports")
@@ -27,14 +35,38 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
+    signal.signal(signal.SIGTERM, _terminate)
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a reader that left shows here, not at exit as a traceback
+        return code
     except WorkbenchInputError as e:
         print(f"workbench: error: {e}", file=sys.stderr)
         return 2
+    except SimulationDiverged as e:
+        given = ", ".join(getattr(args, "set", None) or []) or "none"
+        print(
+            f"workbench: error: the simulation diverged ({str(e).splitlines()[0]}): the "
+            f"scenario's values make it unstable (--set values given: {given})",
+            file=sys.stderr,
+        )
+        return 2
+    except BrokenPipeError:  # `workbench list | head`: the reader left, nothing to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except StudyIncomplete as e:
+        print(f"workbench: incomplete: {e}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("workbench: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("workbench: terminated", file=sys.stderr)
+        return 143
+
+
+def _terminate(signum, frame):
+    raise Terminated()
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -83,6 +115,13 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="rewrite REPORT.md from the studies' summary.json files, running nothing",
     )
+    p.add_argument(
+        "--publish",
+        type=Path,
+        metavar="FILE.md",
+        help="also write the report to FILE.md (e.g. docs/results.md), its links pointing "
+        "into --out; a full run only",
+    )
     _add_executor(p)
     p.set_defaults(func=_cmd_reproduce)
 
@@ -126,6 +165,12 @@ def _add_executor(p: argparse.ArgumentParser) -> None:
         metavar="local:N|tcp://HOST:PORT",
         help="sweep on Dask distributed: a LocalCluster of N workers, or a scheduler",
     )
+    p.add_argument(
+        "--dask-timeout",
+        type=float,
+        metavar="S",
+        help="with --dask: fail the pending cases after S seconds with no worker (default 60)",
+    )
 
 
 def _executor(args) -> dict:
@@ -134,6 +179,14 @@ def _executor(args) -> dict:
         raise bad_value("--workers", args.workers, "not together with --dask")
     if args.workers is not None and args.workers < 1:
         raise bad_value("--workers", args.workers, "a worker count ≥ 1")
+    if args.dask_timeout is not None:
+        if args.dask is None:
+            raise bad_value("--dask-timeout", args.dask_timeout, "only with --dask")
+        if not (math.isfinite(args.dask_timeout) and 0 < args.dask_timeout <= 86400):
+            raise bad_value("--dask-timeout", args.dask_timeout, "a time in (0, 86400] s")
+        from workbench.sweeps import executors
+
+        executors.DASK_WORKER_TIMEOUT_S = args.dask_timeout
     if args.dask is not None:
         from workbench.sweeps import make_executor
 
@@ -193,6 +246,10 @@ def _cmd_run(args) -> int:
     if args.duration is not None:
         if not (math.isfinite(args.duration) and args.duration > 0):
             raise bad_value("--duration", args.duration, "a finite time > 0 s")
+        if "duration" in overrides:
+            raise bad_value(
+                "--duration", args.duration, "given with --set duration=...; give one of the two"
+            )
         overrides["duration"] = args.duration
     if args.record is not None:
         if args.record.suffix != ".html":
@@ -254,11 +311,13 @@ def _cmd_study(args) -> int:
 
 def _cmd_reproduce(args) -> int:
     from workbench.outputs import provenance
-    from workbench.report import render_report, write_text_atomic
+    from workbench.report import claims_data, publish, render_report, write_text_atomic
     from workbench.studies import studies
 
     results, failures, done = [], {}, {}
     _check_out_dir(args.out)
+    if args.publish is not None:
+        _check_publish(args)
     executor = _executor(args)
     registry = studies()
     expected = [s.typical_seconds[1 if args.quick else 0] for s in registry.values()]
@@ -287,26 +346,42 @@ def _cmd_reproduce(args) -> int:
             failures[name] = f"{type(e).__name__}: {e}"
             print(f"reproduce: {name} FAILED: {e}", file=sys.stderr)
             continue
-        results += study.claims(summary)
+        results += [(name, result) for result in study.claims(summary)]
         done[name] = study.description
         print(f"reproduce: {name} done in {time.perf_counter() - start:.0f} s", flush=True)
     text = render_report(
         results, quick=args.quick, provenance=provenance(), failures=failures, studies=done
     )
     write_text_atomic(args.out / "REPORT.md", text)
+    write_text_atomic(args.out / "claims.json", json.dumps(claims_data(results), indent=2) + "\n")
+    if args.publish:
+        write_text_atomic(args.publish, publish(text, args.out, args.publish))
+        print(f"reproduce: published {args.publish}")
     print(f"reproduce: wrote {args.out / 'REPORT.md'} after {_clock(time.perf_counter() - begin)}")
     return 1 if failures else 0
 
 
-def _read_summary(folder: Path) -> dict:
-    import json
+def _check_publish(args) -> None:
+    """The published copy is the repository's record of a full run: never a quick one."""
+    target = args.publish
+    if args.quick:
+        raise bad_value("--publish", str(target), "a full run's report (not with --quick)")
+    if target.suffix != ".md" or target.is_dir():
+        raise bad_value("--publish", str(target), "a Markdown file path ending in .md")
+    if target.parent.exists() and not target.parent.is_dir():
+        raise bad_value("--publish", str(target), "a file path (not under a file)")
 
+
+def _read_summary(folder: Path) -> dict:
     path = folder / "summary.json"
     if not path.is_file():
         raise bad_value(
             "--report-only", str(path), "needs every study's summary.json; run the studies first"
         )
-    return json.loads(path.read_text())
+    summary = json.loads(path.read_text())
+    if summary.get("complete") is False:  # kept from a study whose cases partly failed
+        raise StudyIncomplete(summary.get("message", f"{folder.name}: incomplete"), summary)
+    return summary
 
 
 def _cmd_diagram(args) -> int:

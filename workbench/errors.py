@@ -23,3 +23,25 @@ class UnreachablePoseError(WorkbenchInputError):
     The message names the pose (its position) and why it is out of reach, e.g. the
     wrist-centre distance against the arm's reach range, or the joint limits.
     """
+
+
+class SimulationDiverged(RuntimeError):
+    """The state became non-finite (or the solver failed) during a run: the scenario's
+    values make it unstable (the CLI names the values given)."""
+
+
+class StudyIncomplete(RuntimeError):
+    """Some cases of a study failed; the finished ones are kept.
+
+    `summary` is what the study's folder gets as summary.json in place of the full one
+    (`complete: false`, every case with its status); `workbench.outputs.atomic_directory`
+    writes it and moves the folder into place before the error goes on.
+    """
+
+    def __init__(self, message: str, summary: dict):
+        super().__init__(message)
+        self.summary = summary
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like Ctrl+C, so temporary folders and workers are cleaned up."""

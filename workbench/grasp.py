@@ -40,6 +40,7 @@ from workbench.mango_model import (
     GetMangoModel,
     MangoModel,
 )
+from workbench.systems.lifetime import weak_method
 
 
 @dataclasses.dataclass(frozen=True)
@@ -140,23 +141,25 @@ class GraspForces(LeafSystem):
         grasps: the `Grasp` handles from `AddGrasp`, in output order.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(self, grasps) -> None:
         super().__init__()
-        self._grasps = tuple(grasps)
-        if not self._grasps or not all(isinstance(g, Grasp) for g in self._grasps):
+        grasps = tuple(grasps)
+        if not grasps or not all(isinstance(g, Grasp) for g in grasps):
             raise bad_value("grasps", grasps, "need a non-empty list of Grasp from AddGrasp")
-        # (sensor body, weld joint) indices into the two inputs, worked out once.
-        self._indices = [
-            (int(g.sensor_body.index()), int(g.weld_joint_index)) for g in self._grasps
-        ]
+        # (sensor body, weld joint) indices into the two inputs, worked out once. Only the
+        # plain indices are kept: a body handle keeps its plant alive through a reference the
+        # collector cannot see, which would make the Diagram immortal.
+        self._indices = [(int(g.sensor_body.index()), int(g.weld_joint_index)) for g in grasps]
         self._reaction_forces = self.DeclareAbstractInputPort(
             "reaction_forces", Value([SpatialForce()])
         )
         self._body_poses = self.DeclareAbstractInputPort("body_poses", Value([RigidTransform()]))
         self.DeclareVectorOutputPort(
             "grasp_forces",
-            3 * len(self._grasps),
-            self._CalcGraspForces,
+            3 * len(self._indices),
+            weak_method(self._CalcGraspForces),
             prerequisites_of_calc={
                 self._reaction_forces.ticket(),
                 self._body_poses.ticket(),

@@ -19,26 +19,61 @@ from pathlib import Path
 
 import numpy as np
 
+from workbench.errors import StudyIncomplete
+
 
 @contextlib.contextmanager
 def atomic_directory(final: Path):
-    """Yields a fresh temporary folder; on success it replaces `final`, on error it vanishes."""
+    """Yields a fresh temporary folder; on success it replaces `final`, on error it vanishes.
+
+    A `StudyIncomplete` error (some cases failed) is not a loss: the folder, with the
+    finished cases and the error's summary as summary.json, replaces `final` before the error
+    goes on. An interrupt (Ctrl+C, SIGTERM) leaves `final` as it was. Temporary folders of a
+    process that was killed outright are removed by the next run into the same place.
+    """
     final = Path(final)
     final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
+    _remove_stale(final)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.{os.getpid()}.", dir=final.parent))
     os.chmod(tmp, 0o755)  # mkdtemp makes it owner-only; a report is for everyone to read
     try:
         yield tmp
+    except StudyIncomplete as e:
+        write_json(tmp / "summary.json", {**e.summary, "provenance": provenance()})
+        _replace(tmp, final)
+        raise
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    _replace(tmp, final)
+
+
+def _replace(tmp: Path, final: Path) -> None:
     old = None
     if final.exists():
-        old = final.with_name(f".{final.name}.old.{os.getpid()}")
+        old = final.with_name(f".{final.name}.{os.getpid()}.old")
         os.replace(final, old)
     os.replace(tmp, final)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
+
+
+def _remove_stale(final: Path) -> None:
+    """Removes `.<name>.<pid>.*` siblings of `final` whose process no longer runs."""
+    for path in final.parent.glob(f".{final.name}.*"):
+        pid = path.name[len(final.name) + 2 :].split(".", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
 
 
 def write_csv(path: Path, columns: dict[str, np.ndarray], *, fmt: str = "%.9g") -> None:

@@ -40,20 +40,24 @@ class AirParams:
     """The working gas and its process (Richer & Hurmuzlu 2000, Part I, eq. for ṗ)."""
 
     # R of dry air [J/(kg·K)]
-    gas_constant: float = quantity(287.05, "J/(kg·K)", above=0.0, noun="gas constant")
+    gas_constant: float = quantity(
+        287.05, "J/(kg·K)", at_least=50.0, at_most=5000.0, noun="gas constant"
+    )
     # k = c_p/c_v of air [-]; sets the critical ratio 0.528
     heat_capacity_ratio: float = quantity(1.4, above=1.0, at_most=5.0 / 3.0, noun="ratio")
     # T of the supply and the chambers [K] (20 °C), held constant
-    temperature: float = quantity(293.15, "K", above=0.0, noun="temperature")
+    temperature: float = quantity(293.15, "K", at_least=150.0, at_most=600.0, noun="temperature")
     # n of ṗ = (n·R·T/V)·ṁ − (n·p/V)·V̇ [-]: 1 isothermal … k adiabatic. 1.2 is an assumed
-    # middle value; Richer & Hurmuzlu bound it between the two.
-    polytropic_exponent: float = 1.2
+    # middle value; Richer & Hurmuzlu bound it between the two (and `validate` by this k).
+    polytropic_exponent: float = quantity(1.2, at_least=1.0, at_most=5.0 / 3.0, noun="exponent")
     # Exhaust and ambient [Pa abs]
     atmospheric_pressure: float = quantity(
-        STANDARD_ATMOSPHERE, "Pa", above=0.0, noun="absolute pressure"
+        STANDARD_ATMOSPHERE, "Pa", at_least=1.0e4, at_most=2.0e5, noun="absolute pressure"
     )
     # Supply [Pa gauge]; 6 bar, the catalogue reference
-    supply_pressure_gauge: float = quantity(6.0e5, "Pa", above=0.0, noun="gauge pressure")
+    supply_pressure_gauge: float = quantity(
+        6.0e5, "Pa", at_least=1.0e4, at_most=4.0e6, noun="gauge pressure"
+    )
 
     @property
     def supply_pressure(self) -> float:
@@ -72,24 +76,32 @@ class CylinderParams:
     """Double-acting single-rod cylinder, Festo DSBC-32-150-PPVA-N3 (ISO 15552)."""
 
     # Piston diameter [m] (catalogue)
-    bore: float = quantity(0.032, "m", above=0.0, noun="diameter")
-    rod_diameter: float = 0.012  # piston rod diameter [m] (catalogue, ISO 15552 for bore 32)
+    bore: float = quantity(0.032, "m", at_least=0.002, at_most=0.5, noun="diameter")
+    # Piston rod diameter [m] (catalogue, ISO 15552 for bore 32); below the bore (`validate`)
+    rod_diameter: float = quantity(0.012, "m", above=0.0, below=0.5, noun="diameter")
     # Stroke [m] (catalogue; the dissertation's 150 mm, 2.1).
-    stroke: float = quantity(0.150, "m", above=0.0, noun="length")
+    stroke: float = quantity(0.150, "m", above=0.0, at_most=3.0, noun="length")
     # Volume left in a chamber with the piston at its end [m³]: estimate, 3 mm of bore (or
     # annulus) length plus 0.5 m of Ø 4 mm tubing (6.28 cm³).
-    dead_volume_cap: float = quantity(8.7e-6, "m³", above=0.0, noun="volume")
-    dead_volume_rod: float = quantity(8.4e-6, "m³", above=0.0, noun="volume")
+    # At least 0.1 cm³ (less than a G1/8 port holds): ṗ ∝ 1/V grows without bound at the stop.
+    dead_volume_cap: float = quantity(8.7e-6, "m³", at_least=1e-7, at_most=0.01, noun="volume")
+    dead_volume_rod: float = quantity(8.4e-6, "m³", at_least=1e-7, at_most=0.01, noun="volume")
     # Seal friction at sliding [N] (estimate, see module doc)
-    coulomb_friction: float = quantity(20.0, "N", at_least=0.0, noun="force")
+    coulomb_friction: float = quantity(20.0, "N", at_least=0.0, at_most=5000.0, noun="force")
     # Viscous friction [N·s/m] (estimate).
-    viscous_friction: float = quantity(40.0, "N·s/m", at_least=0.0, noun="coefficient")
+    viscous_friction: float = quantity(
+        40.0, "N·s/m", at_least=0.0, at_most=1.0e5, noun="coefficient"
+    )
     # Velocity scale of the Coulomb smoothing F_c·tanh(v/v_s) [m/s] (see PneumaticCylinder).
-    friction_velocity_scale: float = quantity(0.005, "m/s", above=0.0, noun="speed")
+    friction_velocity_scale: float = quantity(
+        0.005, "m/s", at_least=1e-5, at_most=1.0, noun="speed"
+    )
     # Penalty spring beyond 0 and the stroke [N/m]
-    end_stop_stiffness: float = quantity(1.0e6, "N/m", at_least=0.0, noun="stiffness")
+    end_stop_stiffness: float = quantity(
+        1.0e6, "N/m", at_least=0.0, at_most=1.0e9, noun="stiffness"
+    )
     # Penalty damping while beyond a stop [N·s/m]
-    end_stop_damping: float = quantity(2.0e3, "N·s/m", at_least=0.0, noun="damping")
+    end_stop_damping: float = quantity(2.0e3, "N·s/m", at_least=0.0, at_most=1.0e6, noun="damping")
 
     @property
     def cap_area(self) -> float:
@@ -112,16 +124,25 @@ class ProportionalValveParams:
     """Proportional 5/3 valve, Festo MPYE-5-1/8-HF-010-B, modelled as two ideal orifices."""
 
     # Standard nominal flow rate qnN [l/min] (catalogue)
-    nominal_flow_rate: float = quantity(700.0, "l/min", above=0.0, noun="flow rate")
+    nominal_flow_rate: float = quantity(
+        700.0, "l/min", at_least=1.0, at_most=1.0e5, noun="flow rate"
+    )
     # qnN's inlet pressure [Pa gauge]
-    nominal_inlet_pressure_gauge: float = quantity(6.0e5, "Pa", above=0.0, noun="gauge pressure")
-    nominal_pressure_drop: float = 1.0e5  # qnN's pressure drop across the valve [Pa]
+    nominal_inlet_pressure_gauge: float = quantity(
+        6.0e5, "Pa", at_least=1.0e4, at_most=4.0e6, noun="gauge pressure"
+    )
+    # qnN's pressure drop across the valve [Pa], below the absolute inlet (`validate`); a drop
+    # of 1e-300 Pa would round the pressure ratio to 1 and the orifice's flow to 0.
+    nominal_pressure_drop: float = quantity(
+        1.0e5, "Pa", at_least=1.0e3, at_most=4.0e6, noun="pressure drop"
+    )
     # Density of the "standard" litres of qnN [kg/m³]: ISO 8778 reference air (20 °C, 1 bar,
     # 65 % RH). Assumed; DIN 1343 (0 °C, 1.013 bar) would give 1.293 and a 9 % larger area.
-    standard_density: float = quantity(1.185, "kg/m³", above=0.0, noun="density")
+    standard_density: float = quantity(1.185, "kg/m³", at_least=0.1, at_most=10.0, noun="density")
     # Above this downstream/upstream ratio the flow falls linearly to 0 at ratio 1 instead
     # of as √(1 − r^((k−1)/k)), whose slope is infinite at r = 1 (see orifice_mass_flow).
-    laminar_pressure_ratio: float = 0.999
+    # Above the critical ratio (`validate`), which is 0.487 or more for k ≤ 5/3.
+    laminar_pressure_ratio: float = quantity(0.999, above=0.4, below=1.0, noun="ratio")
 
 
 @dataclass
@@ -136,19 +157,19 @@ class StrokeControllerGains:
     """
 
     # Valve command per stroke error [1/m]: full opening at 33 mm
-    k_p: float = quantity(30.0, "1/m", above=0.0, noun="gain")
+    k_p: float = quantity(30.0, "1/m", at_least=0.1, at_most=1.0e4, noun="gain")
     # Valve command per stroke-velocity error [s/m]
-    k_d: float = quantity(2.0, "s/m", at_least=0.0, noun="gain")
+    k_d: float = quantity(2.0, "s/m", at_least=0.0, at_most=1.0e3, noun="gain")
     # Valve command per reference stroke velocity [s/m] (≈ 1/K_v)
-    k_ff: float = quantity(0.2, "s/m", at_least=0.0, noun="gain")
+    k_ff: float = quantity(0.2, "s/m", at_least=0.0, at_most=100.0, noun="gain")
     # Valve command per newton of measured pneumatic force [1/N]: the acceleration-like
     # feedback that damps the air spring (0 gives the plain PD, which limit-cycles).
-    k_f: float = quantity(2.5e-3, "1/N", at_least=0.0, noun="gain")
+    k_f: float = quantity(2.5e-3, "1/N", at_least=0.0, at_most=1.0, noun="gain")
     # Valve command per m·s of integrated stroke error [1/(m·s)]: removes the static error
     # k_f·F_L/k_p an unmodelled load F_L leaves. Off by default: held at rest against a load
     # on a light (20 kg) rod it hunts by ~1–2 mm against the steep smoothed friction; the
     # chapter-2 scenarios, which keep moving, use 100 (box error 3.1 → 1.7 mm).
-    k_i: float = quantity(0.0, "1/(m·s)", at_least=0.0, noun="gain")
+    k_i: float = quantity(0.0, "1/(m·s)", at_least=0.0, at_most=1.0e5, noun="gain")
     # |k_i·∫e| ≤ this [-] (anti-windup, with conditional integration at saturation):
     # k_f·40 N, twice the seal friction.
     integral_limit: float = quantity(0.1, at_least=0.0, at_most=1.0, noun="share")
@@ -198,8 +219,8 @@ class PneumaticDriveParams:
 
 
 def validate_gains(gains: StrokeControllerGains, prefix: str = "stroke_controller") -> None:
-    """Raises WorkbenchInputError unless k_p > 0 and k_d, k_ff, k_f, k_i, integral_limit ≥ 0,
-    friction_feedforward in [0, 1.5], all finite."""
+    """Raises WorkbenchInputError unless every gain lies in its declared range (k_p ≥ 0.1,
+    the others ≥ 0, each below its upper bound), all finite."""
     check_fields(gains, f"{prefix}.")
 
 

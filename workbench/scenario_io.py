@@ -22,20 +22,78 @@ from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 
 from workbench.errors import WorkbenchInputError, bad_value
 
+MAX_VALUE_CHARS = 10_000
+"""The longest `--set` value (a list of a few hundred numbers fits)."""
+
+MAX_YAML_DEPTH = 32
+"""The deepest nesting of mappings and lists read from YAML (a scenario nests four deep)."""
+
+MAX_YAML_NODES = 100_000
+"""The most values a YAML text may expand to, aliases counted each time they are used: a
+"billion laughs" text of a few hundred bytes would otherwise expand to gigabytes."""
+
 
 def parse_overrides(items: typing.Iterable[str]) -> dict[str, object]:
-    """Turns ``["a.b=1", "c=x"]`` into ``{"a.b": 1, "c": "x"}`` (values parsed as YAML)."""
+    """Turns ``["a.b=1", "c=x"]`` into ``{"a.b": 1, "c": "x"}`` (values parsed as YAML).
+
+    A key given twice is refused rather than silently keeping the last value.
+    """
     overrides: dict[str, object] = {}
     for item in items:
         key, sep, text = item.partition("=")
         key = key.strip()
         if not sep or not key:
             raise bad_value("--set", item, "expected key=value, e.g. path.depth=0.003")
-        try:
-            overrides[key] = yaml_load(data=f"v: {text}")["v"] if text.strip() else ""
-        except _pyyaml.YAMLError as e:
-            raise bad_value(key, text, f"not a YAML value ({_first_line(e)})") from None
+        if key in overrides:
+            raise bad_value("--set", item, f"{key} is given twice; give each key once")
+        if len(text) > MAX_VALUE_CHARS:
+            raise bad_value(
+                key, text[:40] + "...", f"a value of at most {MAX_VALUE_CHARS} characters"
+            )
+        overrides[key] = load_yaml(f"v: {text}", key, text)["v"] if text.strip() else ""
     return overrides
+
+
+def load_yaml(text: str, what: str, name: str):
+    """`text` parsed as YAML (Drake's loader) once its shape is known to be bounded: at most
+    `MAX_YAML_DEPTH` deep, `MAX_YAML_NODES` values with aliases expanded, no alias that
+    contains itself. Anything else is one line naming `what` and `name`."""
+    try:
+        root = _pyyaml.compose(text, Loader=_pyyaml.SafeLoader)
+        _check_yaml_shape(root, what, name)
+        return yaml_load(data=text)
+    except _pyyaml.YAMLError as e:
+        raise bad_value(what, _short(name), f"malformed YAML: {_first_line(e)}") from None
+    except RecursionError:
+        raise bad_value(what, _short(name), f"YAML nested at most {MAX_YAML_DEPTH} deep") from None
+
+
+def _check_yaml_shape(root, what: str, name: str) -> None:
+    count = 0
+    stack = [(root, 0, ())]
+    while stack:
+        node, depth, path = stack.pop()
+        count += 1
+        if count > MAX_YAML_NODES:
+            raise bad_value(
+                what, _short(name), f"YAML of at most {MAX_YAML_NODES} values (aliases expanded)"
+            )
+        if depth > MAX_YAML_DEPTH:
+            raise bad_value(what, _short(name), f"YAML nested at most {MAX_YAML_DEPTH} deep")
+        if isinstance(node, _pyyaml.SequenceNode):
+            children = node.value
+        elif isinstance(node, _pyyaml.MappingNode):
+            children = [n for pair in node.value for n in pair]
+        else:
+            continue
+        if id(node) in path:
+            raise bad_value(what, _short(name), "YAML without an alias that contains itself")
+        inner = (*path, id(node))
+        stack += [(child, depth + 1, inner) for child in children]
+
+
+def _short(text: str) -> str:
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 HEADER_KEYS = ("chapter",)
@@ -75,10 +133,7 @@ YAMLError = _pyyaml.YAMLError
 def read_mapping(filename: Path | str) -> dict:
     """A scenario file's YAML mapping (raises one line naming the file if it is not one)."""
     text = read_yaml_text(filename, "scenario file")
-    try:
-        data = (yaml_load(data=text) or {}) if text.strip() else {}
-    except YAMLError as e:
-        raise yaml_error("scenario file", filename, e) from None
+    data = (load_yaml(text, "scenario file", Path(filename).name) or {}) if text.strip() else {}
     if not isinstance(data, dict):
         raise bad_value("scenario file", Path(filename).name, "must hold a YAML mapping of fields")
     return data
@@ -136,7 +191,29 @@ def load_scenario(schema: type, filename: Path | str, overrides: dict[str, objec
     validate = getattr(scenario, "validate", None)
     if validate is not None:
         validate()
+    check_steps(scenario)
     return scenario
+
+
+MAX_STEPS = 2_000_000
+"""The most plant steps one run may take (duration / plant.time_step): 2000 s of simulated
+time at chapter 1's 1 ms step, some minutes of wall time; more is a typo, not a study."""
+
+
+def check_steps(scenario) -> None:
+    """One line when the run would take more than `MAX_STEPS` steps (a duration of 1e308 s or
+    a step of 1e-300 s would otherwise run, or allocate, for ever)."""
+    plant = getattr(scenario, "plant", None)
+    duration = getattr(scenario, "sim_duration", None)
+    if plant is None or duration is None or not plant.time_step > 0:
+        return
+    steps = duration / plant.time_step
+    if not steps <= MAX_STEPS:
+        raise bad_value(
+            "duration / plant.time_step",
+            f"{duration:g} s / {plant.time_step:g} s = {steps:.3g} steps",
+            f"at most {MAX_STEPS:,} steps: a shorter duration or a larger plant.time_step",
+        )
 
 
 def scenario_to_dict(scenario) -> dict:

@@ -6,11 +6,8 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import Diagram
 
+from workbench.errors import SimulationDiverged
 from workbench.progress import Progress
-
-
-class SimulationDiverged(RuntimeError):
-    """The state became non-finite (or the solver failed) during a run."""
 
 
 def RunDiagram(

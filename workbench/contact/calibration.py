@@ -38,7 +38,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
-from workbench.contact.config import ContactConfig
+from workbench.contact.config import TOOL_SPHERE_RADIUS, ContactConfig
 from workbench.contact.forces import contact_forces_on_body
 from workbench.contact.materials import (
     RegisterSoftCollision,
@@ -48,9 +48,6 @@ from workbench.contact.materials import (
 )
 from workbench.contact.surfaces import Surface
 from workbench.errors import bad_value
-
-#: Radius of the massage tool's sphere [m] (digest "Tool and work surfaces").
-TOOL_SPHERE_RADIUS = 0.03
 
 # Modulus at which the force shape φ is measured [Pa]; any value works (F is linear in E).
 _REFERENCE_MODULUS = 1.0e6
@@ -223,7 +220,7 @@ def contact_parameters(
     surface: Surface, config: ContactConfig, tool_radius: float = TOOL_SPHERE_RADIUS
 ) -> ContactParameters:
     """Tissue modulus and relaxation time that realise `config` in Drake (see module doc)."""
-    config.validate()
+    config.validate(surface)
     if config.model == "kelvin_voigt":
         return ContactParameters(None, config.damping / config.stiffness)
     args = (surface, tool_radius, config.operating_depth, config.stiffness)

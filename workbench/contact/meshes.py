@@ -12,6 +12,7 @@ Files are written once into a cache directory keyed by every parameter that shap
 """
 
 import hashlib
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -43,9 +44,36 @@ def cache_directory() -> Path:
     raise OSError("no writable cache directory for generated meshes")
 
 
+def _cells(surface: ZSurface, spacing: float) -> tuple[int, int]:
+    """Grid cells of the slab in x and y at `spacing` [m] (at least one each)."""
+    nx = max(1, math.ceil((surface.x_max - surface.x_min) / spacing - 1e-9))
+    ny = max(1, math.ceil((surface.y_max - surface.y_min) / spacing - 1e-9))
+    return nx, ny
+
+
+def slab_tetrahedron_count(surface: ZSurface, spacing: float) -> int:
+    """Tetrahedra of the slab `slab_vertices_and_tetrahedra` makes, without making it: 6 per
+    hexahedral cell, two vertex layers of cells."""
+    nx, ny = _cells(surface, spacing)
+    return 12 * nx * ny
+
+
+# Drake refines its sphere meshes at most this often (make_sphere_mesh.h); any finer hint
+# gives the level-8 mesh.
+_DRAKE_MAX_SPHERE_LEVEL = 8
+
+
+def sphere_mesh_element_count(radius: float, resolution_hint: float) -> int:
+    """Tetrahedra of Drake's compliant hydroelastic sphere mesh, or triangles of its rigid one
+    (both 8·4ᴸ): the refinement level L of drake/geometry/proximity/make_sphere_mesh.h, whose
+    equator chords are at most `resolution_hint` [m] long."""
+    edge = min(resolution_hint, 2.0 * radius)
+    level = max(0, math.ceil(math.log2(math.pi / math.asin(edge / (2.0 * radius)))) - 2)
+    return 8 * 4 ** min(level, _DRAKE_MAX_SPHERE_LEVEL)
+
+
 def _grid(surface: ZSurface, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-    nx = max(1, int(np.ceil((surface.x_max - surface.x_min) / spacing - 1e-9)))
-    ny = max(1, int(np.ceil((surface.y_max - surface.y_min) / spacing - 1e-9)))
+    nx, ny = _cells(surface, spacing)
     return (
         np.linspace(surface.x_min, surface.x_max, nx + 1),
         np.linspace(surface.y_min, surface.y_max, ny + 1),

@@ -1,6 +1,6 @@
-"""The two analytic work surfaces of chapter 1 (digest "Tool and work surfaces").
+"""The two analytic work surfaces of chapter 1 (docs/dissertation.md, "Tool and work surfaces").
 
-Surface A is a sphere on a stand, parametrised as in the dissertation's §1.2.3:
+Surface A is a sphere on a stand, parametrised as in the dissertation's §1.2.1:
 
     x = xs + R·sin α·cos β,  y = ys + R·sin α·sin β,  z = zs + R·cos α,
     α ∈ [−π/2, π/2],  β ∈ [0, 2π)  (β is taken modulo 2π).

@@ -98,7 +98,7 @@ def AddTissue(
         body: a body to carry the tissue instead (e.g. one that breathes); its frame must
             coincide with the world's at the default state. The stand stays on the world.
     """
-    config.validate()
+    config.validate(surface)
     _check_plant(plant)
     parameters = contact_parameters(surface, config, tool_radius)
     tissue_id, bone_id = RegisterSoftCollision(

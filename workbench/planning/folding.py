@@ -1,7 +1,7 @@
 """Folding paths: from the arm's initial pose into the tunnel (chapter 3, 3.2 step 5).
 
 "Separate folding paths take the links from the initial pose into the tunnel, also arcs and
-tangents, to avoid velocity jumps." The model (ours, the digest gives no more): every joint, the
+tangents, to avoid velocity jumps." The model (ours, the dissertation gives no more): every joint, the
 base J_0 included, moves along one path (follow the leader, `workbench.kinematics.snake`). In
 the initial pose the arm lies straight, J_0 at `initial_base`, links along `initial_heading` h,
 tip at J_0 + L·h, L = Σ l_i. The path is

@@ -20,7 +20,7 @@ the drives track. Here:
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
@@ -33,6 +33,17 @@ from workbench.planning.time_laws import quintic_blend
 
 SURFACES = ("sphere", "zsurface")
 INTERPOLATIONS = ("segments", "spline")
+
+MIN_KNOT_SPACING = 1e-4
+"""The shortest distance between neighbouring knots [m], a third of a percent of the tool's
+radius: closer, the knots are one point to the tool. At a spacing of 0 (an arc_angle of 1e-300)
+the arc-length parametrisation divides by zero and Drake's spline aborts the process."""
+
+MAX_PATH_SAMPLES = 100_000
+"""The most IK samples of a joint programme (path duration / sample_period): ≈ 0.5 ms each,
+so planning takes under a minute; 1000 s of path at the default 10 ms."""
+
+_TIME_LIMIT = 3600.0  # [s]: one phase of the path at most an hour
 
 
 @dataclass
@@ -47,29 +58,39 @@ class SurfacePathConfig:
     """Immersion h of the tool tip below the surface at the knots [m] (1.2.5: 2 mm)."""
     interpolation: str = "segments"
     """How knots are joined: "segments" (straight lines, as in 1.2.9) or "spline" (cubic)."""
-    arc_angle: float = quantity(math.pi / 2, "rad", above=0.0, at_most=math.pi, noun="angle")
-    """Sphere: central angle of the arc [rad], centred on the sphere's top."""
-    arc_azimuth: float = quantity(math.pi / 2, "rad", noun="angle")
+    arc_angle: float = quantity(math.pi / 2, "rad", at_least=1e-3, at_most=math.pi, noun="angle")
+    """Sphere: central angle of the arc [rad], centred on the sphere's top (≥ 1 mrad: 0.12 mm
+    of arc on the sphere; see also MIN_KNOT_SPACING)."""
+    arc_azimuth: float = quantity(
+        math.pi / 2, "rad", at_least=-2 * math.pi, at_most=2 * math.pi, noun="angle"
+    )
     """Sphere: azimuth of the arc's horizontal diameter u [rad]; 0 = along x, π/2 = along y."""
     arc_tilt: float = quantity(0.0, "rad", above=-math.pi / 2, below=math.pi / 2, noun="angle")
     """Sphere: tilt of the arc's plane about that diameter [rad]; 0 = a vertical plane through
     the top, > 0 moves the arc's apex towards u × z (for the default azimuth: along +x, away
     from the arm)."""
-    section_start: list[float] = field(default_factory=lambda: [0.1, 0.2])
+    # The planner names an (x, y) outside the zSurface's domain [-0.7, 0.7] × [0.1, 0.9] m;
+    # these bounds keep the numbers finite (NaN was accepted) and within reach of the arm.
+    section_start: list[float] = quantity(
+        unit="m", at_least=-1.0, at_most=1.0, noun="coordinate", default_factory=lambda: [0.1, 0.2]
+    )
     """zSurface: (x, y) of the section's first knot [m]."""
-    section_end: list[float] = field(default_factory=lambda: [0.1, 0.5])
+    section_end: list[float] = quantity(
+        unit="m", at_least=-1.0, at_most=1.0, noun="coordinate", default_factory=lambda: [0.1, 0.5]
+    )
     """zSurface: (x, y) of the section's last knot [m]."""
-    approach_height: float = quantity(0.02, "m", at_least=0.0, noun="height")
+    approach_height: float = quantity(0.02, "m", at_least=0.0, at_most=0.2, noun="height")
     """Start of the approach: tip this far above the first knot's surface point [m]."""
-    approach_time: float = quantity(0.5, "s", above=0.0, noun="time")
+    # A move of under 10 ms is a jump the drives cannot follow (ten 1 ms plant steps).
+    approach_time: float = quantity(0.5, "s", at_least=0.01, at_most=_TIME_LIMIT, noun="time")
     """Duration of the descent onto the first knot [s]."""
-    dwell_time: float = quantity(0.25, "s", at_least=0.0, noun="time")
+    dwell_time: float = quantity(0.25, "s", at_least=0.0, at_most=_TIME_LIMIT, noun="time")
     """Pause at the first knot before the traverse [s]."""
-    traverse_time: float = quantity(3.0, "s", above=0.0, noun="time")
+    traverse_time: float = quantity(3.0, "s", at_least=0.01, at_most=_TIME_LIMIT, noun="time")
     """Duration of the traverse from the first to the last knot [s]."""
-    hold_time: float = quantity(0.5, "s", at_least=0.0, noun="time")
+    hold_time: float = quantity(0.5, "s", at_least=0.0, at_most=_TIME_LIMIT, noun="time")
     """Pause at the last knot [s]."""
-    sample_period: float = quantity(0.01, "s", above=0.0, noun="period")
+    sample_period: float = quantity(0.01, "s", at_least=1e-4, at_most=10.0, noun="period")
     """Spacing of the IK samples of the joint programme [s]."""
     ik_branch: str = "auto"
     """IK branch "shoulder,elbow,wrist" (e.g. "right,up,noflip"), or "auto": the branch at the
@@ -93,6 +114,39 @@ class SurfacePathConfig:
         for name in ("section_start", "section_end"):
             if len(getattr(self, name)) != 2:
                 raise bad_value(f"path.{name}", getattr(self, name), "a list [x, y] in metres")
+        samples = round(self.duration / self.sample_period) + 1
+        if samples > MAX_PATH_SAMPLES:
+            raise bad_value(
+                "path.sample_period",
+                self.sample_period,
+                f"a period giving at most {MAX_PATH_SAMPLES:,} IK samples over the path's "
+                f"{self.duration:g} s (this one: {samples:,}); a longer period",
+            )
+        self._check_knot_spacing()
+
+    def _check_knot_spacing(self) -> None:
+        gaps = self.knots - 1
+        if self.surface == "sphere":
+            radius = make_surface("sphere").radius - self.depth
+            spacing = 2.0 * radius * math.sin(self.arc_angle / (2 * gaps))
+            if spacing < MIN_KNOT_SPACING:
+                raise bad_value(
+                    "path.arc_angle",
+                    self.arc_angle,
+                    f"an arc whose {self.knots} knots lie at least {MIN_KNOT_SPACING * 1e3:g} mm "
+                    f"apart (these: {spacing * 1e3:.3g} mm); a wider arc or fewer path.knots",
+                )
+            return
+        (x0, y0), (x1, y1) = self.section_start, self.section_end
+        spacing = math.hypot(x1 - x0, y1 - y0) / gaps
+        if spacing < MIN_KNOT_SPACING:
+            raise bad_value(
+                "path.section_end",
+                self.section_end,
+                f"a section from path.section_start = {self.section_start} whose {self.knots} "
+                f"knots lie at least {MIN_KNOT_SPACING * 1e3:g} mm apart (these: "
+                f"{spacing * 1e3:.3g} mm)",
+            )
 
     @property
     def duration(self) -> float:

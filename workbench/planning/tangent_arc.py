@@ -11,15 +11,15 @@
 3. The path = tangent segments + arcs on each circle between its two tangent points, traversed
    in the corner's turn sense (so an arc may exceed π: a U-turn around a wall tip).
 
-Start and end (ours): the first corner only anchors the first segment (digest note), so the path
+Start and end (ours): the first corner only anchors the first segment (docs/dissertation.md, step 1 of the planner), so the path
 starts at the first tangent point on circle 1, preceded by an optional straight `lead_in` along
 the first segment's heading (outside the tunnel mouth: room for the arm before its tip enters).
 At the last corner the arc turns until the path heads along `tunnel.exit_heading`, followed by an
 optional straight `lead_out`. The folding paths of step 5 (from an initial pose into the mouth)
 are built in `workbench.planning.folding` and joined to this path with `join_paths`.
 
-Limits the digest leaves implicit, checked here because they involve r: a crossing tangent
-needs adjacent centres more than 2r apart (the digest's "more than l" is not enough when
+Limits the dissertation leaves implicit, checked here because they involve r: a crossing tangent
+needs adjacent centres more than 2r apart (the dissertation's "more than l" is not enough when
 l < |c_j c_{j+1}| ≤ 2r), and r must stay below the tunnel's narrowest width, or the path touches
 the outer wall on a straight stretch (it runs r from the inner wall). Last, the built path is
 checked against every wall segment exactly (`piece_segment_distance`), so a path that leaves the

@@ -22,7 +22,9 @@ import asyncio
 import logging
 import multiprocessing as mp
 import os
+import signal
 import threading
+import time
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -38,6 +40,10 @@ START_METHODS = ("spawn", "forkserver")
 # Seconds a scheduler address gets to answer before the sweep fails (Dask's own default is
 # 30 s, spent retrying a refused port; a user who mistyped the port should hear sooner).
 DASK_CONNECT_TIMEOUT_S = 5.0
+
+# Seconds a Dask sweep waits with no worker in the cluster before it records the pending
+# cases as failed; `workbench ... --dask-timeout S` sets it for a run.
+DASK_WORKER_TIMEOUT_S = 60.0
 
 
 class SerialExecutor:
@@ -148,17 +154,23 @@ class _Slot:
 
 
 def _worker_main(fn: Callable, conn, max_tasks: int | None) -> None:
-    """Worker loop: (index, params) in, record out; exits after `max_tasks` cases."""
+    """Worker loop: (index, params) in, record out; exits after `max_tasks` cases.
+
+    Ctrl+C reaches the whole process group; the parent decides (it kills its workers), so a
+    worker ignores it rather than print a traceback. A parent that is gone ends the loop
+    quietly.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     done = 0
     while max_tasks is None or done < max_tasks:
         try:
             msg = conn.recv()
-        except (EOFError, KeyboardInterrupt):
+            if msg is None:
+                return
+            index, params = msg
+            conn.send(run_case(fn, index, params))
+        except (EOFError, OSError):  # the parent went away (BrokenPipeError is an OSError)
             return
-        if msg is None:
-            return
-        index, params = msg
-        conn.send(run_case(fn, index, params))
         done += 1
     conn.close()
 
@@ -188,13 +200,15 @@ class DaskExecutor:
         address: str,
         max_tasks_per_child: int | None = 20,
         connect_timeout: float = DASK_CONNECT_TIMEOUT_S,
+        worker_timeout: float | None = None,
     ):
         self.address = address
         self.max_tasks_per_child = max_tasks_per_child
         self.connect_timeout = connect_timeout
+        self.worker_timeout = DASK_WORKER_TIMEOUT_S if worker_timeout is None else worker_timeout
 
     def run(self, fn: Callable, cases: list[Case]) -> Iterator[dict]:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster
 
         cluster = None
         if self.address.startswith("local:"):
@@ -228,14 +242,7 @@ class DaskExecutor:
                 )
                 by_key[fut.key] = case
                 futures.append(fut)
-            for fut in as_completed(futures):
-                case = by_key[fut.key]
-                try:
-                    raw = fut.result()
-                except Exception as exc:  # noqa: BLE001 — e.g. KilledWorker: lose one case only
-                    raw = died_record(case.index, f"{type(exc).__name__}: {exc}".splitlines()[0])
-                fut.release()
-                yield raw
+            yield from self._gather(client, futures, by_key)
         finally:
             try:
                 client.run(close_children)
@@ -244,6 +251,43 @@ class DaskExecutor:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+    def _gather(self, client, futures: list, by_key: dict) -> Iterator[dict]:
+        """Records as the futures finish; when the cluster has had no worker for
+        `worker_timeout` seconds, the cases still pending are recorded as failed (Dask itself
+        would wait for ever for a worker to join)."""
+        from distributed import TimeoutError as DaskTimeoutError
+        from distributed import wait as dask_wait
+
+        pending, lost_since = set(futures), None
+        while pending:
+            try:
+                done, pending = dask_wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except DaskTimeoutError:
+                done = set()
+            for fut in done:
+                case = by_key[fut.key]
+                try:
+                    raw = fut.result()
+                except Exception as exc:  # noqa: BLE001 — e.g. KilledWorker: lose one case only
+                    raw = died_record(case.index, f"{type(exc).__name__}: {exc}".splitlines()[0])
+                fut.release()
+                yield raw
+            if done or not pending:
+                continue
+            if client.scheduler_info().get("workers"):
+                lost_since = None
+                continue
+            lost_since = lost_since or time.monotonic()
+            if time.monotonic() - lost_since >= self.worker_timeout:
+                message = (
+                    f"no Dask worker for {self.worker_timeout:g} s (the cluster lost them all; "
+                    "--dask-timeout sets the wait)"
+                )
+                for fut in sorted(pending, key=lambda f: by_key[f.key].index):
+                    fut.cancel()
+                    yield died_record(by_key[fut.key].index, message)
+                return
 
 
 def check_scheduler(address: str, timeout: float = DASK_CONNECT_TIMEOUT_S) -> dict:

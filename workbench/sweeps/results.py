@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from workbench.errors import StudyIncomplete
 from workbench.sweeps.space import RESERVED_NAMES, Case
 
 STATUSES = ("ok", "error", "diverged")
@@ -247,14 +248,33 @@ class SweepResult:
         return [r for r in self.records if not r.ok]
 
     def raise_if_failed(self, label: str) -> None:
-        """Raises RuntimeError naming the counts and the first failed case (the tracebacks
-        are in the sweep folder's errors.txt) if any case failed."""
+        """If any case failed, raises `StudyIncomplete`: one line naming the counts and the
+        failed cases, and the summary the study's folder keeps instead of its full one (every
+        case with its status and metrics; the tracebacks are in errors.txt)."""
         failed = self.failed()
-        if failed:
-            raise RuntimeError(
-                f"{label}: {self.summary()}; first: {failed[0].id}: {failed[0].error} "
-                "(see errors.txt)"
-            )
+        if not failed:
+            return
+        names = ", ".join(f"{r.id} ({r.status})" for r in failed[:5])
+        more = f" and {len(failed) - 5} more" if len(failed) > 5 else ""
+        message = (
+            f"{label}: {self.summary()}; failed: {names}{more}; first error: {failed[0].error}"
+            " (the finished cases are kept; tracebacks in errors.txt)"
+        )
+        summary = {
+            "study": label,
+            "complete": False,
+            "message": message,
+            "cases": {
+                r.id: {
+                    "params": r.params,
+                    "status": r.status,
+                    "error": r.error,
+                    "metrics": r.metrics,
+                }
+                for r in self.records
+            },
+        }
+        raise StudyIncomplete(message, summary)
 
     def summary(self) -> str:
         """E.g. "12 cases: 10 ok, 1 error, 1 diverged"."""

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, NumericParameterIndex
 
 from workbench.errors import bad_value
+from workbench.systems.lifetime import weak_method
 
 
 class DcMotor(LeafSystem):
@@ -38,6 +39,8 @@ class DcMotor(LeafSystem):
         b2: back-EMF damping b_i2 = Cm·Cω/R [N·m·s/rad], one per joint.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(self, b1: Sequence[float], b2: Sequence[float]):
         super().__init__()
         b1 = np.asarray(b1, dtype=float).reshape(-1)
@@ -52,7 +55,7 @@ class DcMotor(LeafSystem):
         self._torque = self.DeclareVectorOutputPort(
             name="torque",
             size=n,
-            calc=self._CalcTorque,
+            calc=weak_method(self._CalcTorque),
             prerequisites_of_calc={
                 self.input_port_ticket(self._voltage.get_index()),
                 self.input_port_ticket(self._joint_velocity.get_index()),

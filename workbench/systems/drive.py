@@ -65,14 +65,24 @@ class DriveConfig:
     `pydrake.common.yaml.yaml_load_typed`. Joint i uses entry i of every list.
     """
 
+    # The upper bounds are a hundred to ten thousand times the text's values, yet keep the
+    # joint stiffness b1·k1 ≤ 10¹² N·m/rad (b1 = 1e308 made Drake's PD gain infinite) and the
+    # run with every bound at its top solvable by SAP (with b2 up to 1e6 under force control
+    # it is not: the 10⁻⁴ kg·m² wrist under 10⁶ N·m·s/rad of back-EMF).
+
     # b_i1 = Cm/R, torque per volt [N·m/V]; the text uses 4000 for every joint.
     b1: list[float] = quantity(
-        unit="N·m/V", above=0.0, noun="torque per volt", default_factory=lambda: [4000.0] * 6
+        unit="N·m/V",
+        at_least=1e-3,
+        at_most=1e6,
+        noun="torque per volt",
+        default_factory=lambda: [4000.0] * 6,
     )
     # b_i2 = Cm·Cω/R, back-EMF damping [N·m·s/rad]; the text uses 1000 for every joint.
     b2: list[float] = quantity(
         unit="N·m·s/rad",
         at_least=0.0,
+        at_most=1e5,
         noun="back-EMF damping",
         default_factory=lambda: [1000.0] * 6,
     )
@@ -80,6 +90,7 @@ class DriveConfig:
     k1: list[float] = quantity(
         unit="V/rad",
         at_least=0.0,
+        at_most=1e6,
         noun="proportional gain",
         default_factory=lambda: [100.0, 100.0, 100.0, 90.0, 90.0, 90.0],
     )
@@ -87,6 +98,7 @@ class DriveConfig:
     k2: list[float] = quantity(
         unit="V·s/rad",
         at_least=0.0,
+        at_most=1e3,
         noun="derivative gain",
         default_factory=lambda: [0.2, 0.17, 0.14, 0.11, 0.08, 0.05],
     )
@@ -97,7 +109,7 @@ class DriveConfig:
 
     def validate(self, num_joints: int | None = None) -> None:
         """Raises WorkbenchInputError unless every list has `num_joints` entries (default:
-        as many as b1) and b1 > 0, b2, k1, k2 ≥ 0, all finite."""
+        as many as b1) and every entry is within its field's range."""
         check_fields(self, "drive.")
         expected = self.num_joints if num_joints is None else num_joints
         for name in ("b1", "b2", "k1", "k2"):

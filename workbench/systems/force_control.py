@@ -60,6 +60,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, NumericP
 
 from workbench.errors import bad_value
 from workbench.systems.contexts import own_context
+from workbench.systems.lifetime import weak_method
 
 _PARAMETER_RULES = {
     # name: (lower bound, bound is inclusive, units and meaning for the message)
@@ -142,6 +143,8 @@ class ForceControlLaw(LeafSystem):
         WorkbenchInputError: m, k_p or k_pf not finite and > 0, or k_vf not finite and ≥ 0.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         mass: float,
@@ -180,7 +183,7 @@ class ForceControlLaw(LeafSystem):
         self._tool_force = self.DeclareVectorOutputPort(
             name="tool_force",
             size=1,
-            calc=self._CalcToolForce,
+            calc=weak_method(self._CalcToolForce),
             prerequisites_of_calc={port.ticket() for port in inputs}
             | {
                 self.numeric_parameter_ticket(NumericParameterIndex(index))

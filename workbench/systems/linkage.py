@@ -26,6 +26,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem
 from workbench.errors import bad_value
 from workbench.kinematics.mango import MOUNTS, RETRACTED
 from workbench.pneumatics.linkage import LinkageGeometry
+from workbench.systems.lifetime import weak_method
 
 
 def mango_mounts(num_robots: int = 1) -> np.ndarray:
@@ -63,6 +64,8 @@ class CylinderLinkage(LeafSystem):
         mounts: (N, 3) rows (k, p, D) [m], one per joint; default: one ManGo (`mango_mounts`).
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(self, mounts=None):
         super().__init__()
         self._geometry = LinkageGeometry(mango_mounts() if mounts is None else mounts)
@@ -72,19 +75,19 @@ class CylinderLinkage(LeafSystem):
         self.DeclareVectorOutputPort(
             name="stroke",
             size=n,
-            calc=self._CalcStroke,
+            calc=weak_method(self._CalcStroke),
             prerequisites_of_calc={self._joint_state.ticket()},
         )
         self.DeclareVectorOutputPort(
             name="stroke_velocity",
             size=n,
-            calc=self._CalcStrokeVelocity,
+            calc=weak_method(self._CalcStrokeVelocity),
             prerequisites_of_calc={self._joint_state.ticket()},
         )
         self.DeclareVectorOutputPort(
             name="joint_torque",
             size=n,
-            calc=self._CalcJointTorque,
+            calc=weak_method(self._CalcJointTorque),
             prerequisites_of_calc={self._joint_state.ticket(), self._cylinder_force.ticket()},
         )
 

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, NumericParameterIndex
 
 from workbench.errors import bad_value
+from workbench.systems.lifetime import weak_method
 
 
 class PdRegulator(LeafSystem):
@@ -35,6 +36,8 @@ class PdRegulator(LeafSystem):
         k2: derivative gains k_i2 [V·s/rad], one per joint.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(self, k1: Sequence[float], k2: Sequence[float]):
         super().__init__()
         k1 = np.asarray(k1, dtype=float).reshape(-1)
@@ -50,7 +53,7 @@ class PdRegulator(LeafSystem):
         self._control = self.DeclareVectorOutputPort(
             name="control",
             size=n,
-            calc=self._CalcControl,
+            calc=weak_method(self._CalcControl),
             prerequisites_of_calc={
                 self.input_port_ticket(self._desired_state.get_index()),
                 self.input_port_ticket(self._estimated_state.get_index()),

@@ -90,7 +90,8 @@ from pydrake.systems.framework import (
 )
 
 from workbench.errors import bad_value
-from workbench.pneumatic_params import PneumaticDriveParams
+from workbench.fields import field_range
+from workbench.pneumatic_params import AirParams, PneumaticDriveParams
 from workbench.pneumatics import (
     CylinderBank,
     balanced_pressures,
@@ -99,6 +100,7 @@ from workbench.pneumatics import (
     valve_effective_area,
 )
 from workbench.systems.contexts import own_context
+from workbench.systems.lifetime import weak_method
 
 
 class PneumaticCylinder(LeafSystem):
@@ -154,6 +156,8 @@ class PneumaticCylinder(LeafSystem):
             time_step or substeps is not a positive number.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         params: PneumaticDriveParams | Sequence[PneumaticDriveParams] | None = None,
@@ -178,7 +182,7 @@ class PneumaticCylinder(LeafSystem):
         self._force = self.DeclareVectorOutputPort(
             name="force",
             size=n,
-            calc=self._CalcForce,
+            calc=weak_method(self._CalcForce),
             prerequisites_of_calc={
                 self._stroke.ticket(),
                 self._stroke_velocity.ticket(),
@@ -188,13 +192,13 @@ class PneumaticCylinder(LeafSystem):
         self._pressures = self.DeclareVectorOutputPort(
             name="chamber_pressures",
             size=2 * n,
-            calc=self._CalcPressures,
+            calc=weak_method(self._CalcPressures),
             prerequisites_of_calc={self._stroke.ticket(), state_ticket},
         )
         self._supply_flow = self.DeclareVectorOutputPort(
             name="supply_mass_flow",
             size=n,
-            calc=self._CalcSupplyFlow,
+            calc=weak_method(self._CalcSupplyFlow),
             prerequisites_of_calc={
                 self._stroke.ticket(),
                 self._valve_command.ticket(),
@@ -205,7 +209,7 @@ class PneumaticCylinder(LeafSystem):
         self._air_mass = self.DeclareVectorOutputPort(
             name="cumulative_air_mass",
             size=2 * n,
-            calc=self._CalcAirMass,
+            calc=weak_method(self._CalcAirMass),
             prerequisites_of_calc={state_ticket},
         )
         self.DeclarePeriodicDiscreteUpdateEvent(
@@ -244,8 +248,9 @@ class PneumaticCylinder(LeafSystem):
     def SetSupplyPressure(self, context: Context, supply_pressure_gauge) -> None:
         """Sets the supply pressure [Pa gauge], size N or a scalar, in `context` (own or root)."""
         gauge = np.broadcast_to(np.asarray(supply_pressure_gauge, dtype=float), (self._n,))
-        if not np.all(np.isfinite(gauge) & (gauge > 0)):
-            raise bad_value("supply_pressure_gauge", gauge.tolist(), "finite and > 0 Pa gauge")
+        bounds = field_range(AirParams, "supply_pressure_gauge")
+        if not all(bounds.admits(float(x)) for x in gauge):
+            raise bad_value("supply_pressure_gauge", gauge.tolist(), bounds.describe())
         context = own_context(self, context)
         context.get_mutable_numeric_parameter(self._supply_index).SetFromVector(
             gauge + self._bank.atmospheric_pressure

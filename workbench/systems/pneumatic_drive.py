@@ -46,6 +46,7 @@ from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGai
 from workbench.pneumatics import CylinderBank, LinkageGeometry, StrokeLaw
 from workbench.sampling import whole_steps
 from workbench.systems.contexts import own_context
+from workbench.systems.lifetime import weak_method
 
 
 class _Sample(NamedTuple):
@@ -140,6 +141,8 @@ class PneumaticDrive(LeafSystem):
             multiple of time_step/substeps, or indices that do not fit their vectors.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         params: PneumaticDriveParams | Sequence[PneumaticDriveParams],
@@ -223,39 +226,53 @@ class PneumaticDrive(LeafSystem):
         # step: the plant's update asks for the actuation, then this system's update runs on
         # the same sample. (The law runs in the update; a cache entry for it cost more than
         # the loggers' own evaluations, once per log through ``signals``.)
-        self._sample_entry = self.DeclareCacheEntry(
+        entry = self.DeclareCacheEntry(
             description="sample",
-            value_producer=ValueProducer(allocate=Value[object]().Clone, calc=self._CalcSample),
+            value_producer=ValueProducer(
+                allocate=Value[object]().Clone, calc=weak_method(self._CalcSample)
+            ),
             prerequisites_of_calc={joint, state},
         )
-        sample = self._sample_entry.ticket()
+        # Only the index is kept: the entry keeps this system alive through a reference the
+        # collector cannot see, so holding it here would make the Diagram immortal.
+        self._sample_index = entry.cache_index()
+        sample = entry.ticket()
         self.DeclareVectorOutputPort(
             name="actuation",
             size=actuation_size,
-            calc=self._CalcActuation,
+            calc=weak_method(self._CalcActuation),
             prerequisites_of_calc={sample},
         )
         self.DeclareVectorOutputPort(
             name="chamber_pressures",
             size=2 * n,
-            calc=self._CalcPressures,
+            calc=weak_method(self._CalcPressures),
             prerequisites_of_calc={sample},
         )
         now = {sample, desired, self.time_ticket()}  # the command at a control instant or held
         self.DeclareVectorOutputPort(
-            name="supply_mass_flow", size=n, calc=self._CalcSupplyFlow, prerequisites_of_calc=now
+            name="supply_mass_flow",
+            size=n,
+            calc=weak_method(self._CalcSupplyFlow),
+            prerequisites_of_calc=now,
         )
         self.DeclareVectorOutputPort(
             name="cumulative_air_mass",
             size=2 * n,
-            calc=self._CalcAirMass,
+            calc=weak_method(self._CalcAirMass),
             prerequisites_of_calc={state},
         )
         self.DeclareVectorOutputPort(
-            name="valve_command", size=n, calc=self._CalcValveCommand, prerequisites_of_calc=now
+            name="valve_command",
+            size=n,
+            calc=weak_method(self._CalcValveCommand),
+            prerequisites_of_calc=now,
         )
         self.DeclareVectorOutputPort(
-            name="signals", size=6 * n, calc=self._CalcSignals, prerequisites_of_calc=now | {state}
+            name="signals",
+            size=6 * n,
+            calc=weak_method(self._CalcSignals),
+            prerequisites_of_calc=now | {state},
         )
 
     @property
@@ -309,9 +326,17 @@ class PneumaticDrive(LeafSystem):
             )
         )
 
+    @property
+    def _sample_entry(self):
+        """The sample's cache entry, looked up afresh each time (see `_declare_ports`)."""
+        return self.get_cache_entry(self._sample_index)
+
+    def _sample(self, context: Context) -> _Sample:
+        return self._sample_entry.Eval(context)
+
     def _law(self, context: Context) -> tuple[list, list]:
         """(u, z_next) of the stroke controller on the sample."""
-        sample = self._sample_entry.Eval(context)
+        sample = self._sample(context)
         return self._stroke_law.law(
             self._desired_state.Eval(context).tolist(),
             sample.strokes + sample.rates,
@@ -332,10 +357,10 @@ class PneumaticDrive(LeafSystem):
         k = self._update_index(context.get_time())
         if k is not None and self._is_control_instant(k * self._substeps):
             return self._law(context)[0]
-        return self._sample_entry.Eval(context).held
+        return self._sample(context).held
 
     def _Update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        x, z, command, sampled, rates, _, pressures = self._sample_entry.Eval(context)
+        x, z, command, sampled, rates, _, pressures = self._sample(context)
         desired = self._desired_state.Eval(context).tolist()
         h, n = self._h_flow, self._n
         first = round(context.get_time() / self._time_step) * self._substeps  # at k·h only
@@ -354,7 +379,7 @@ class PneumaticDrive(LeafSystem):
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(x + z + command)
 
     def _CalcActuation(self, context: Context, output: BasicVector) -> None:
-        sample = self._sample_entry.Eval(context)
+        sample = self._sample(context)
         force = self._cylinders.piston_forces(
             sample.x, sample.strokes, sample.rates, sample.pressures
         )
@@ -364,10 +389,10 @@ class PneumaticDrive(LeafSystem):
         output.SetFromVector(out)
 
     def _CalcPressures(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self._sample_entry.Eval(context).pressures)
+        output.SetFromVector(self._sample(context).pressures)
 
     def _supply_flows(self, context: Context, command: list) -> list:
-        sample = self._sample_entry.Eval(context)
+        sample = self._sample(context)
         return self._cylinders.supply_flows(
             sample.x, sample.strokes, command, self._supply, sample.pressures
         )
@@ -390,7 +415,7 @@ class PneumaticDrive(LeafSystem):
         output.SetFromVector(
             np.concatenate(
                 [
-                    self._sample_entry.Eval(context).pressures,
+                    self._sample(context).pressures,
                     self._supply_flows(context, command),
                     self._air_mass(context),
                     command,

@@ -73,6 +73,7 @@ from pydrake.systems.framework import (
 from workbench.pneumatic_params import PneumaticDriveParams, StrokeControllerGains
 from workbench.pneumatics import GAIN_NAMES, StrokeLaw, check_stroke_reference
 from workbench.systems.contexts import own_context
+from workbench.systems.lifetime import weak_method
 
 
 class StrokeController(LeafSystem):
@@ -115,6 +116,8 @@ class StrokeController(LeafSystem):
         time_step: the integrator's update period [s] (the plant's step).
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         gains: StrokeControllerGains | Sequence[StrokeControllerGains] | None = None,
@@ -143,7 +146,7 @@ class StrokeController(LeafSystem):
         self.DeclareVectorOutputPort(
             name="valve_command",
             size=n,
-            calc=self._CalcValveCommand,
+            calc=weak_method(self._CalcValveCommand),
             prerequisites_of_calc={
                 self._desired_state.ticket(),
                 self._estimated_state.ticket(),

@@ -9,6 +9,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from workbench.contact.forces import contact_forces_on_body
+from workbench.systems.lifetime import weak_method
 
 OUTPUT_NAMES = ("fx", "fy", "fz", "total", "normal", "friction")
 
@@ -41,6 +42,8 @@ class ToolContactForce(LeafSystem):
         normal_at: maps a world point (3,) to the surface's outward unit normal (3,).
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         plant: MultibodyPlant,
@@ -49,7 +52,11 @@ class ToolContactForce(LeafSystem):
     ):
         super().__init__()
         self._tool_index = tool_body.index()
-        self._tool_geometries = set(plant.GetCollisionGeometriesForBody(tool_body))
+        # Plain values: each GeometryId the plant returns keeps the plant alive through a
+        # reference the collector cannot see, which would make the Diagram immortal.
+        self._tool_geometries = frozenset(
+            g.get_value() for g in plant.GetCollisionGeometriesForBody(tool_body)
+        )
         self._normal_at = normal_at
         # The model value comes from the plant's own port so the C++ value types match.
         self._contact_results = self.DeclareAbstractInputPort(
@@ -58,7 +65,7 @@ class ToolContactForce(LeafSystem):
         self.DeclareVectorOutputPort(
             "tool_contact_force",
             BasicVector(len(OUTPUT_NAMES)),
-            self._calc,
+            weak_method(self._calc),
             prerequisites_of_calc={self._contact_results.ticket()},
         )
 

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from workbench.errors import bad_value
+from workbench.systems.lifetime import weak_method
 
 POSITION_MODE, FORCE_MODE = 0.0, 1.0
 
@@ -48,6 +49,8 @@ class ToolModeSwitch(LeafSystem):
         hold_force: the tool joint's force in position mode [N].
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self,
         period: float,
@@ -74,11 +77,14 @@ class ToolModeSwitch(LeafSystem):
         self.DeclareVectorOutputPort(
             "tool_actuation",
             BasicVector(1),
-            self._calc_actuation,
+            weak_method(self._calc_actuation),
             prerequisites_of_calc={self._command.ticket(), self.xd_ticket()},
         )
         self.DeclareVectorOutputPort(
-            "mode", BasicVector(1), self._calc_mode, prerequisites_of_calc={self.xd_ticket()}
+            "mode",
+            BasicVector(1),
+            weak_method(self._calc_mode),
+            prerequisites_of_calc={self.xd_ticket()},
         )
 
     def _update(self, context, discrete_state):

@@ -6,6 +6,8 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from workbench.systems.lifetime import weak_method
+
 
 class ToolNormalVelocity(LeafSystem):
     """ẋ = −n·(v_WC − v_WS): how fast the tool sphere's centre C moves into the surface.
@@ -36,6 +38,8 @@ class ToolNormalVelocity(LeafSystem):
         surface_body: the body the surface moves with, or None.
     """
 
+    __slots__ = ()  # collectable: see workbench.systems.lifetime
+
     def __init__(
         self, plant: MultibodyPlant, tool_body, p_BC, normal_at: Callable, surface_body=None
     ):
@@ -53,7 +57,7 @@ class ToolNormalVelocity(LeafSystem):
         self.DeclareVectorOutputPort(
             "normal_velocity",
             BasicVector(1),
-            self._calc,
+            weak_method(self._calc),
             prerequisites_of_calc={self._poses.ticket(), self._velocities.ticket()},
         )
 

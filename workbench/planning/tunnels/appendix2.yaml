@@ -1,5 +1,5 @@
 # The reference tunnel of Appendix 2 (dissertation, Mathematica code), units m.
-# Walls and corner points exactly as in the digest; wall A is the path's left wall, wall B its
+# Walls and corner points exactly as printed in Appendix 2; wall A is the path's left wall, wall B its
 # right wall. exit_heading (ours): the path leaves the last corner (-0.08, 0.08) straight up,
 # out of the channel between x = -0.16 and x = -0.08.
 wall_a: [[-0.16, 0.16], [-0.16, 0.0], [0.0, 0.0], [0.0, 0.22], [0.16, 0.22], [0.16, 0.0]]
