@@ -17,7 +17,10 @@ class Study:
         chapter: the dissertation's chapter (1–3): the order in which `reproduce` runs studies.
         scenarios: the registered scenarios it starts from (none for a study of kinematics).
         run: `(out_dir, *, quick, overrides, progress, executor, workers, dask) -> summary`,
-            where summary is what it writes as summary.json.
+            where summary is what it writes as summary.json. Its `run_sweep` calls take no
+            cache argument: they use the case cache the command sets for the process
+            (`workbench.sweeps.cache.use`), keyed by the case's params and the package's
+            files: a case function must read nothing else that changes its result.
         claims: `summary -> list[ClaimResult]`, the dissertation's claims this study checks.
         typical_seconds: (full, quick) wall time of a `reproduce` run on a 2-core machine,
             measured: what `reproduce` says to expect before it starts.

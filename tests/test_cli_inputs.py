@@ -113,3 +113,33 @@ def test_a_reader_that_leaves_the_pipe_early_gets_no_traceback():
     err = listing.stderr.read().decode()
     listing.wait(timeout=60)
     assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+@pytest.mark.parametrize(
+    "text, allowed",
+    [
+        ("wall_a: " + "[" * 5000 + "]" * 5000 + "\n", "nested at most"),
+        (
+            "\n".join(
+                ["a0: &a0 [1,1,1,1,1,1,1,1,1,1]"]
+                + [f"a{k}: &a{k} [" + ",".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, 9)]
+                + ["wall_a: *a8"]
+            ),
+            "at most 100000 values",
+        ),
+    ],
+    ids=["5000-deep", "billion-laughs"],
+)
+def test_a_hostile_tunnel_file_is_one_short_line(capsys, tmp_path, text, allowed):
+    tunnel = tmp_path / "hostile.yaml"
+    tunnel.write_text(text)
+    code, err, elapsed = _run(capsys, "run", "snake-tunnel-lab", "--set", f"tunnel.name={tunnel}")
+    assert code == 2 and len(err.splitlines()) == 1 and allowed in err, err[:300]
+    assert len(err) < 300 and elapsed < 2.0
+
+
+def test_a_long_value_is_cut_in_the_message():
+    from workbench.errors import bad_value
+
+    message = str(bad_value("arm.link_lengths", list(range(10_000)), "a list"))
+    assert len(message) < 260 and message.endswith("characters): a list")

@@ -281,7 +281,8 @@ def test_closed_form_metrics_and_series(serial_closed_form):
     np.testing.assert_array_equal(result.metric("g"), np.sin(x) * y)
     assert result.ok.all() and result.summary() == "6 cases: 6 ok"
     rows = _rows(out / "cases.csv")
-    assert list(rows[0]) == ["index", "id", "x", "y", "f", "g", "status", "error", "wall_time_s"]
+    header = ["index", "id", "x", "y", "f", "g", "status", "error", "wall_time_s", "cached"]
+    assert list(rows[0]) == header and {r["cached"] for r in rows} == {"false"}
     assert [float(r["f"]) for r in rows] == list(result.metric("f"))  # round-trip floats
     series = _rows(out / "series" / "case_0003.csv")  # x = 0.5, y = -3
     np.testing.assert_allclose(

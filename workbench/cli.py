@@ -83,12 +83,20 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_list)
 
     p = sub.add_parser("run", help="simulate one scenario", description="Simulate one scenario.")
-    p.add_argument("scenario", help="scenario name (see `workbench list`)")
+    p.add_argument(
+        "scenario",
+        help="scenario name (see `workbench list`) or a scenario FILE.yaml (`chapter:` or `base:`)",
+    )
     p.add_argument("--duration", type=float, help="simulated time [s] (default: the path's)")
     _add_set(p)
     p.add_argument("--meshcat", action="store_true", help="serve the live scene on localhost")
     p.add_argument("--record", type=Path, metavar="FILE.html", help="write an offline replay")
-    p.add_argument("--out", type=Path, help="also write the run's timeseries.csv here")
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="write a run folder: timeseries.csv, scenario.yaml (reruns it), summary.json",
+    )
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("study", help="run a study", description="Run a study into a report folder.")
@@ -99,6 +107,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     _add_set(p)
     _add_executor(p)
+    _add_fresh(p)
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser(
@@ -123,14 +132,26 @@ def _parser() -> argparse.ArgumentParser:
         "into --out; a full run only",
     )
     _add_executor(p)
+    _add_fresh(p)
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "cache",
+        help="the case cache: where it is and its size, or clear it",
+        description="The case cache ($WORKBENCH_CACHE/cases, else ~/.cache/workbench/cases): "
+        "every finished case of a study or sweep, keyed by its inputs and the code that "
+        "computed it. `info` (the default) prints its folder, entry count and size; `clear` "
+        "removes its entries.",
+    )
+    p.add_argument("action", nargs="?", choices=("info", "clear"), default="info")
+    p.set_defaults(func=_cmd_cache)
 
     p = sub.add_parser(
         "diagram",
         help="write a scenario's Diagram as Graphviz",
         description="Write a scenario's Diagram as Graphviz (.dot, or .svg via dot).",
     )
-    p.add_argument("scenario")
+    p.add_argument("scenario", help="scenario name (see `workbench list`) or a scenario FILE.yaml")
     p.add_argument("--out", type=Path, required=True, help="FILE.dot or FILE.svg")
     p.add_argument(
         "--depth",
@@ -140,6 +161,70 @@ def _parser() -> argparse.ArgumentParser:
     )
     _add_set(p)
     p.set_defaults(func=_cmd_diagram)
+
+    p = sub.add_parser(
+        "compare",
+        help="compare two runs: metrics side by side, overlaid time series",
+        description="Compare two runs of one chapter: their metrics side by side with B - A "
+        "and (B - A)/|A|, and with --out, metrics.csv and overlays of the time series they "
+        "share. A run is a folder of `workbench run ... --out DIR`, or one case of a sweep "
+        "folder as SWEEP_DIR:CASE_ID.",
+    )
+    p.add_argument("run_a", metavar="RUN_A", help="run folder, or SWEEP_DIR:CASE_ID")
+    p.add_argument("run_b", metavar="RUN_B", help="run folder, or SWEEP_DIR:CASE_ID")
+    p.add_argument(
+        "--out", type=Path, metavar="DIR", help="write metrics.csv and the overlay PNGs here"
+    )
+    p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser(
+        "sweep",
+        help="sweep any scenario fields: a grid, paired lists, random samples",
+        description="Sweep any fields of a scenario: the product of the --grid keys' values, "
+        "the --zip lists (paired value by value, one axis) and --samples random cases of the "
+        "--sample keys. Values are YAML typed by the field, split at the commas outside "
+        "brackets and quotes (--grid path.start=[-0.5,0.1],[-0.4,0.2]). Every case is "
+        "checked before any run. Writes cases.csv, series/, summary.json and plots.",
+    )
+    p.add_argument(
+        "scenario",
+        help="scenario name (see `workbench list`) or a scenario FILE.yaml (`chapter:` or `base:`)",
+    )
+    p.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2,…",
+        help="sweep KEY over these values, in a product with the other axes (repeatable)",
+    )
+    p.add_argument(
+        "--zip",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2,…",
+        help="lists of one length, paired value by value as one axis (repeatable)",
+    )
+    p.add_argument(
+        "--sample",
+        action="append",
+        default=[],
+        metavar="KEY=DIST",
+        help="draw KEY at random: uniform:A:B, loguniform:A:B, randint:A:B or choice:a,b,… "
+        "(repeatable; with --samples)",
+    )
+    p.add_argument("--samples", type=int, metavar="N", help="number of random cases")
+    p.add_argument("--seed", type=int, metavar="S", help="seed of the random cases (default 0)")
+    p.add_argument("--duration", type=float, help="simulated time [s] of every case")
+    _add_set(p)
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="the sweep's folder, replaced whole (default: reports/sweeps/<scenario>)",
+    )
+    _add_executor(p)
+    _add_fresh(p)
+    p.set_defaults(func=_cmd_sweep)
     return parser
 
 
@@ -171,6 +256,29 @@ def _add_executor(p: argparse.ArgumentParser) -> None:
         metavar="S",
         help="with --dask: fail the pending cases after S seconds with no worker (default 60)",
     )
+
+
+def _add_fresh(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--fresh",
+        action="store_true",
+        help="recompute every case and overwrite its entry in the case cache (default: take "
+        "the cases the cache holds for the same inputs and code)",
+    )
+
+
+def _case_cache(args):
+    """The case cache a sweeping command runs under (`workbench.sweeps.cache.use`): the
+    user's, read and written, or with --fresh written only."""
+    from workbench.sweeps import cache
+
+    return cache.use(cache.CaseCache.default(), fresh=getattr(args, "fresh", False))
+
+
+def _from_cache(cache) -> str:
+    """E.g. " (10 of 12 cases from the cache)"; empty when none came from it."""
+    looked_up = cache.hits + cache.misses
+    return f" ({cache.hits} of {looked_up} cases from the cache)" if cache.hits else ""
 
 
 def _executor(args) -> dict:
@@ -239,9 +347,9 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from workbench.diagrams import get_scenario
+    from workbench.diagrams import resolve_scenario
 
-    entry = get_scenario(args.scenario)
+    entry = resolve_scenario(args.scenario)
     overrides = _overrides(args)
     if args.duration is not None:
         if not (math.isfinite(args.duration) and args.duration > 0):
@@ -277,11 +385,10 @@ def _cmd_run(args) -> int:
         size = write_replay(built.meshcat, args.record)
         print(f"replay: {args.record} ({size / 1e6:.1f} MB)")
     if args.out is not None:
-        from workbench.outputs import write_csv
+        from workbench.runs import write_run_folder
 
-        args.out.mkdir(parents=True, exist_ok=True)
-        write_csv(args.out / "timeseries.csv", run.columns())
-        print(f"timeseries: {args.out / 'timeseries.csv'}")
+        write_run_folder(args.out, args.scenario, scenario, run, entry.chapter, overrides)
+        print(f"run folder: {args.out} (timeseries.csv, scenario.yaml, summary.json)")
     if args.meshcat:
         print("meshcat: press Ctrl+C to stop serving", flush=True)
         try:
@@ -304,8 +411,36 @@ def _cmd_study(args) -> int:
         from workbench.scenario_io import typed_overrides
 
         overrides = typed_overrides(get_scenario(study.scenarios[0]).schema, overrides)
-    study.run(out, quick=args.quick, overrides=overrides, **_executor(args))
-    print(f"{study.name}: wrote {out}")
+    executor = _executor(args)
+    with _case_cache(args) as cache:
+        study.run(out, quick=args.quick, overrides=overrides, **executor)
+    print(f"{study.name}: wrote {out}{_from_cache(cache)}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from workbench import sweep_command
+
+    plan = sweep_command.plan_sweep(
+        args.scenario,
+        grid=args.grid,
+        zip=args.zip,
+        sample=args.sample,
+        samples=args.samples,
+        seed=args.seed,
+        overrides=_overrides(args),
+        duration=args.duration,
+    )
+    executor = _executor(args)
+    out = args.out if args.out is not None else sweep_command.default_out(DEFAULT_REPORTS, plan)
+    _check_out_dir(out)
+    sweep_command.check_out(out)
+    plan.check_cases()
+    print(f"sweep: {plan.describe()}", flush=True)
+    with _case_cache(args) as cache:
+        summary = sweep_command.run(plan, out, **executor)
+    status = ", ".join(f"{n} {s}" for s, n in summary["status"].items() if n or s == "ok")
+    print(f"sweep: wrote {out} ({summary['cases']} cases: {status}){_from_cache(cache)}")
     return 0
 
 
@@ -318,6 +453,8 @@ def _cmd_reproduce(args) -> int:
     _check_out_dir(args.out)
     if args.publish is not None:
         _check_publish(args)
+    if args.fresh and args.report_only:
+        raise bad_value("--fresh", "given", "not with --report-only, which runs no case")
     executor = _executor(args)
     registry = studies()
     expected = [s.typical_seconds[1 if args.quick else 0] for s in registry.values()]
@@ -334,12 +471,14 @@ def _cmd_reproduce(args) -> int:
             f"reproduce: {name} ({k + 1}/{len(registry)}; about {_clock(left)} to go) ...",
             flush=True,
         )
-        start = time.perf_counter()
+        start, note = time.perf_counter(), ""
         try:
             if args.report_only:
                 summary = _read_summary(args.out / name)
             else:
-                summary = study.run(args.out / name, quick=args.quick, **executor)
+                with _case_cache(args) as cache:
+                    summary = study.run(args.out / name, quick=args.quick, **executor)
+                note = _from_cache(cache)
         except WorkbenchInputError:
             raise
         except Exception as e:  # a failed study is reported, the others still run
@@ -348,7 +487,7 @@ def _cmd_reproduce(args) -> int:
             continue
         results += [(name, result) for result in study.claims(summary)]
         done[name] = study.description
-        print(f"reproduce: {name} done in {time.perf_counter() - start:.0f} s", flush=True)
+        print(f"reproduce: {name} done in {time.perf_counter() - start:.0f} s{note}", flush=True)
     text = render_report(
         results, quick=args.quick, provenance=provenance(), failures=failures, studies=done
     )
@@ -384,13 +523,34 @@ def _read_summary(folder: Path) -> dict:
     return summary
 
 
+def _cmd_cache(args) -> int:
+    from workbench.sweeps.cache import CaseCache
+
+    cache = CaseCache.default()
+    if args.action == "clear":
+        removed = cache.clear()
+        print(f"cache: removed {removed.entries} entries ({_size(removed.bytes)}), {cache.folder}")
+        return 0
+    info = cache.info()
+    print(f"cache: {info.folder}")
+    print(f"cache: {info.entries} entries, {_size(info.bytes)}")
+    return 0
+
+
+def _size(n: int) -> str:
+    for unit, scale in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= scale:
+            return f"{n / scale:.1f} {unit}"
+    return f"{n} B"
+
+
 def _cmd_diagram(args) -> int:
     import shutil
     import subprocess
 
-    from workbench.diagrams import get_scenario
+    from workbench.diagrams import resolve_scenario
 
-    entry = get_scenario(args.scenario)
+    entry = resolve_scenario(args.scenario)
     if not 1 <= args.depth <= 5:
         raise bad_value("--depth", args.depth, "a level from 1 to 5")
     if args.out.suffix not in (".dot", ".svg"):
@@ -412,6 +572,15 @@ def _cmd_diagram(args) -> int:
     except (OSError, subprocess.CalledProcessError) as e:
         raise bad_value("--out", str(args.out), f"could not be written ({e})") from None
     print(f"diagram: wrote {args.out}")
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from workbench.compare import compare
+
+    if args.out is not None:
+        _check_out_dir(args.out)
+    print(compare(args.run_a, args.run_b, args.out))
     return 0
 
 

@@ -13,8 +13,15 @@ class WorkbenchInputError(ValueError):
 
 
 def bad_value(parameter: str, value, allowed: str) -> WorkbenchInputError:
-    """Returns an error saying `parameter = value` is not allowed and what is."""
-    return WorkbenchInputError(f"{parameter} = {value!r}: {allowed}")
+    """Returns an error saying `parameter = value` is not allowed and what is (a value of
+    over 200 characters is cut, so a hostile one cannot flood the terminal)."""
+    text = repr(value)
+    if len(text) > _VALUE_CHARS:
+        text = text[: _VALUE_CHARS - 20] + f"... ({len(text)} characters)"
+    return WorkbenchInputError(f"{parameter} = {text}: {allowed}")
+
+
+_VALUE_CHARS = 200
 
 
 class UnreachablePoseError(WorkbenchInputError):

@@ -34,6 +34,8 @@ class Progress:
         enabled: None (default): a live line on a terminal, a line every `log_interval`
             seconds in a log; True: the live line even off a terminal; False: silent.
         log_interval: seconds between two lines in a log.
+        start: work already done before this job (e.g. cases taken from a cache): counted
+            in `done`, left out of the rate, so the time still to go stays honest.
     """
 
     def __init__(
@@ -43,6 +45,7 @@ class Progress:
         unit: str = "",
         enabled: bool | None = None,
         log_interval: float = LOG_INTERVAL,
+        start: float = 0.0,
     ):
         self._label = label
         self._total = max(float(total), 1e-12)
@@ -53,14 +56,15 @@ class Progress:
         self._start = time.perf_counter()
         self._last = -1.0 if self._live else self._start
         self._done = 0.0
+        self._offset = float(start)
         self._written = False
 
     def _line(self, done: float, now: float) -> str:
         elapsed = now - self._start
         pct = 100.0 * done / self._total
         text = f"{self._label}  {pct:5.1f}%  {done:.4g}/{self._total:.4g} {self._unit}"
-        if done > 0 and elapsed > 0:
-            rate = done / elapsed
+        if done > self._offset and elapsed > 0:
+            rate = (done - self._offset) / elapsed
             text += f"  {rate:.3g} {self._unit}/s  ETA {clock((self._total - done) / rate)}"
         return text + f"  [elapsed {clock(elapsed)}]"
 

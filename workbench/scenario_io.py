@@ -55,17 +55,26 @@ def parse_overrides(items: typing.Iterable[str]) -> dict[str, object]:
 
 
 def load_yaml(text: str, what: str, name: str):
-    """`text` parsed as YAML (Drake's loader) once its shape is known to be bounded: at most
-    `MAX_YAML_DEPTH` deep, `MAX_YAML_NODES` values with aliases expanded, no alias that
-    contains itself. Anything else is one line naming `what` and `name`."""
+    """`text` parsed as YAML (Drake's loader) once its shape is known to be bounded
+    (`check_yaml_shape`). Anything else is one line naming `what` and `name`."""
+    check_yaml_shape(text, what, name)
+    try:
+        return yaml_load(data=text)
+    except _pyyaml.YAMLError as e:
+        raise bad_value(what, _short(name), f"malformed YAML: {_first_line(e)}") from None
+
+
+def check_yaml_shape(text: str, what: str, name: str) -> None:
+    """Raises one line naming `what` and `name` unless `text` is YAML at most
+    `MAX_YAML_DEPTH` deep, of at most `MAX_YAML_NODES` values with aliases expanded, with no
+    alias that contains itself (it is composed, never constructed, to find out)."""
     try:
         root = _pyyaml.compose(text, Loader=_pyyaml.SafeLoader)
-        _check_yaml_shape(root, what, name)
-        return yaml_load(data=text)
     except _pyyaml.YAMLError as e:
         raise bad_value(what, _short(name), f"malformed YAML: {_first_line(e)}") from None
     except RecursionError:
         raise bad_value(what, _short(name), f"YAML nested at most {MAX_YAML_DEPTH} deep") from None
+    _check_yaml_shape(root, what, name)
 
 
 def _check_yaml_shape(root, what: str, name: str) -> None:
@@ -96,9 +105,10 @@ def _short(text: str) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-HEADER_KEYS = ("chapter",)
+HEADER_KEYS = ("chapter", "base")
 """Keys of a scenario file that are not fields of its schema: `chapter` routes the file to its
-chapter's schema (`workbench.diagrams`)."""
+chapter's schema, `base` names the registered scenario a file starts from
+(`workbench.diagrams.resolve_scenario`)."""
 
 
 MAX_FILE_BYTES = 1_000_000
@@ -140,13 +150,13 @@ def read_mapping(filename: Path | str) -> dict:
 
 
 def read_header(filename: Path | str) -> dict:
-    """A scenario file's `chapter` and `description`, for listings: an unreadable file gives a
+    """A scenario file's `chapter`, `base` and `description`, for listings: an unreadable file gives a
     description that says so (and no chapter) instead of raising."""
     try:
         data = read_mapping(filename)
     except WorkbenchInputError as e:
         return {"description": f"(unreadable: {str(e)[:80]})"}
-    return {k: data[k] for k in ("chapter", "description") if k in data}
+    return {k: data[k] for k in ("chapter", "base", "description") if k in data}
 
 
 def typed_overrides(schema: type, overrides: dict[str, object]) -> dict[str, object]:
@@ -173,16 +183,23 @@ def _field_type(schema: type, dotted: str):
     return field_type
 
 
-def load_scenario(schema: type, filename: Path | str, overrides: dict[str, object] | None = None):
+def load_scenario(
+    schema: type,
+    filename: Path | str,
+    overrides: dict[str, object] | None = None,
+    *,
+    base: Path | str | None = None,
+):
     """Reads `filename` as `schema`, applies dotted `overrides`, validates, and returns it.
 
-    The header keys (`chapter`) are dropped: they say which schema, not what is in it. The
-    schema's `validate()` method (if any) is called last, so range checks live beside the
-    fields they guard.
+    With `base`, the fields of `filename` are laid over those of the file `base`
+    (`merge_fields`) before the overrides. The header keys (`chapter`, `base`) are dropped:
+    they say which schema, not what is in it. The schema's `validate()` method (if any) is
+    called last, so range checks live beside the fields they guard.
     """
-    data = read_mapping(filename)
-    for key in HEADER_KEYS:
-        data.pop(key, None)
+    data = _fields_of(filename)
+    if base is not None:
+        data = merge_fields(_fields_of(base), data)
     for key, value in (overrides or {}).items():
         _set_dotted(schema, data, key, _plain(value))
     _check_keys(schema, data, prefix="")  # the file's keys and those inside override values
@@ -193,6 +210,32 @@ def load_scenario(schema: type, filename: Path | str, overrides: dict[str, objec
         validate()
     check_steps(scenario)
     return scenario
+
+
+def _fields_of(filename: Path | str) -> dict:
+    data = read_mapping(filename)
+    for key in HEADER_KEYS:
+        data.pop(key, None)
+    return data
+
+
+def merge_fields(base: dict, over: dict) -> dict:
+    """`over` laid on `base` field by field: a mapping merges into the base's mapping of the same
+    key, so a file can change `path.depth` alone; anything else replaces the base's value
+    whole (a list: `robots`, a knot list; a number; a rotation of another `!tag`, whose fields
+    would not mix)."""
+    merged = dict(base)
+    for key, value in over.items():
+        old = merged.get(key)
+        if (
+            isinstance(value, dict)
+            and isinstance(old, dict)
+            and value.get("_tag") == old.get("_tag")
+        ):
+            merged[key] = merge_fields(old, value)
+        else:
+            merged[key] = value
+    return merged
 
 
 MAX_STEPS = 2_000_000
@@ -217,9 +260,37 @@ def check_steps(scenario) -> None:
 
 
 def scenario_to_dict(scenario) -> dict:
-    """The plain-data form of a scenario (for summary.json): dataclasses and Drake's config
-    structs (`plant`, `simulator`) as mappings of their fields."""
+    """The plain-data form of a scenario (for summary.json, and as `dump_scenario` text the
+    scenario.yaml of a run folder): dataclasses and Drake's config structs (`plant`,
+    `simulator`) as mappings of their fields, in the schema's order."""
     return _plain_data(scenario)
+
+
+class _ScenarioDumper(_pyyaml.SafeDumper):
+    """Writes plain scenario data as the YAML it was read from: a mapping with a `_tag` (how
+    Drake's reader returns `!Rpy {deg: ...}`) gets its tag back; mappings as blocks, a list of
+    numbers on one line (Drake's own style)."""
+
+    def represent_dict(self, data):
+        tag = data.get("_tag", "tag:yaml.org,2002:map")
+        items = {k: v for k, v in data.items() if k != "_tag"}
+        return self.represent_mapping(tag, items, flow_style=not items or None)
+
+    def represent_list(self, data):
+        flat = all(not isinstance(v, (dict, list)) for v in data)
+        return self.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flat)
+
+
+_ScenarioDumper.add_representer(dict, _ScenarioDumper.represent_dict)
+_ScenarioDumper.add_representer(list, _ScenarioDumper.represent_list)
+
+
+def dump_scenario(data: dict) -> str:
+    """`scenario_to_dict`'s plain data as YAML text that `load_scenario` reads back to the same
+    scenario, keys in the order given (the schema's), floats written to the last digit."""
+    return _pyyaml.dump(
+        data, Dumper=_ScenarioDumper, sort_keys=False, default_flow_style=False, allow_unicode=True
+    )
 
 
 def _plain_data(value):

@@ -26,8 +26,10 @@ from workbench.contact.surfaces import ZSurface
 _KUHN_PATHS = ((0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0))
 
 
-def cache_directory() -> Path:
-    """Where generated meshes live: $WORKBENCH_CACHE, else ~/.cache/workbench, else a temp dir."""
+def cache_directory(name: str = "meshes") -> Path:
+    """The workbench's cache folder `name` (made if missing): generated meshes in "meshes",
+    finished sweep cases in "cases" (`workbench.sweeps.cache`); under $WORKBENCH_CACHE, else
+    ~/.cache/workbench, else a temp dir."""
     for candidate in (
         os.environ.get("WORKBENCH_CACHE"),
         os.path.join(os.path.expanduser("~"), ".cache", "workbench"),
@@ -35,13 +37,13 @@ def cache_directory() -> Path:
     ):
         if not candidate:
             continue
-        path = Path(candidate) / "meshes"
+        path = Path(candidate) / name
         try:
             path.mkdir(parents=True, exist_ok=True)
             return path
         except OSError:
             continue
-    raise OSError("no writable cache directory for generated meshes")
+    raise OSError(f"no writable cache directory for {name!r}")
 
 
 def _cells(surface: ZSurface, spacing: float) -> tuple[int, int]:

@@ -32,7 +32,7 @@ from pydrake.common.yaml import yaml_load, yaml_load_typed
 
 from workbench.errors import WorkbenchInputError, bad_value
 from workbench.fields import check_fields, field_range, quantity
-from workbench.scenario_io import YAMLError, read_yaml_text, yaml_error
+from workbench.scenario_io import YAMLError, check_yaml_shape, read_yaml_text, yaml_error
 
 TUNNELS = Path(__file__).resolve().parent / "tunnels"
 LEFT, RIGHT = +1, -1
@@ -79,6 +79,8 @@ def load_tunnel(filename: Path | str) -> TunnelConfig:
     text = read_yaml_text(filename, "tunnel file")
     if len(text.encode()) > MAX_BYTES:
         raise bad_value("tunnel file", filename.name, f"a file of at most {MAX_BYTES} bytes")
+    if text.strip():  # depth and alias expansion bounded before any parser builds values
+        check_yaml_shape(text, "tunnel file", filename.name)
     try:
         _check_data(_plain_yaml(text) if text.strip() else None, filename)
         tunnel = yaml_load_typed(schema=TunnelConfig, data=text)

@@ -1,8 +1,10 @@
 """Parameter sweeps: declare a space, run a per-case function on workers, get one table.
 
-See `workbench.sweeps.engine` for the outputs and `workbench.sweeps.space` for the spaces.
+See `workbench.sweeps.engine` for the outputs, `workbench.sweeps.space` for the spaces and
+`workbench.sweeps.cache` for the cache of finished cases.
 """
 
+from workbench.sweeps.cache import CaseCache
 from workbench.sweeps.engine import DEFAULT_MAX_TASKS_PER_CHILD, make_executor, run_sweep
 from workbench.sweeps.executors import DaskExecutor, ProcessExecutor, SerialExecutor
 from workbench.sweeps.results import CaseDiverged, CaseRecord, CaseResult, SweepResult
@@ -25,6 +27,7 @@ __all__ = [
     "CaseDiverged",
     "CaseList",
     "CaseRecord",
+    "CaseCache",
     "CaseResult",
     "Choice",
     "DaskExecutor",

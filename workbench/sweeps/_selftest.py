@@ -45,6 +45,36 @@ def faulty(params: dict) -> dict:
     return {"value": value, "twice": 2.0 * float(params["k"])}
 
 
+def counted(params: dict) -> CaseResult:
+    """Appends k to the file `calls`, so a test counts the cases that ran; raises ValueError
+    at k == `fail`, and KeyboardInterrupt (an interrupted sweep) at the k written in the file
+    `calls` + ".stop" while that file exists. Metrics and series of every kind a case can
+    return, with floats whose every bit counts."""
+    k = int(params["k"])
+    stop = params["calls"] + ".stop"
+    if os.path.exists(stop) and int(open(stop).read()) == k:
+        raise KeyboardInterrupt
+    with open(params["calls"], "a") as f:
+        f.write(f"{k}\n")
+    if params.get("fail") == k:
+        raise ValueError(f"case {k} fails")
+    x = (k + float(params.get("offset", 0.0))) / 7.0
+    t = np.linspace(0.0, 1.0, 9)
+    return CaseResult(
+        metrics={
+            "third": x,
+            "e": math.exp(x) * 1e-310,  # subnormal
+            "neg_zero": -0.0,
+            "inf": math.inf,
+            "even": k % 2 == 0,
+            "big": 3**40 + k,
+            "name": f"k{k}",
+            "none": None,
+        },
+        series={"t": t, "s": np.sin(x * t) / 3.0, "pair": np.column_stack([t * x, t / 3.0])},
+    )
+
+
 def worker_pid(params: dict) -> dict:
     """The id of the process that ran the case."""
     time.sleep(0.01)

@@ -10,7 +10,8 @@ name, so process and Dask workers can find it.
 
 Outputs in `out_dir` (the caller's folder, typically a `workbench.outputs.atomic_directory`):
     cases.csv             a row per case in declared order: index, id, parameters, metrics,
-                          status (ok | error | diverged), error (one line), wall_time_s
+                          status (ok | error | diverged), error (one line), wall_time_s,
+                          cached (true when taken from the case cache)
     series/<case_id>.csv  the case's time series, if it returned any
     errors.txt            tracebacks of failed cases (only when some case failed)
 """
@@ -22,11 +23,13 @@ import importlib
 import os
 import re
 import sys
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from workbench.errors import bad_value
 from workbench.progress import Progress
+from workbench.sweeps import cache as case_cache
 from workbench.sweeps.executors import (
     START_METHODS,
     DaskExecutor,
@@ -67,6 +70,8 @@ def run_sweep(
     progress: bool | None = None,
     label: str = "sweep",
     keep_series: bool = True,
+    cache: case_cache.CaseCache | None = case_cache.DEFAULT,
+    fresh: bool | None = None,
 ) -> SweepResult:
     """Runs `fn(params)` for every case of `space`; returns the records in declared order.
 
@@ -84,6 +89,12 @@ def run_sweep(
         progress: progress line on stderr; None = only when stderr is a terminal.
         label: progress-line label.
         keep_series: False drops each case's series from memory once written to out_dir.
+        cache: a `CaseCache` to take finished cases from and store every "ok" case in as it
+            finishes (an interrupted sweep then resumes), None for none; by default the one
+            `workbench.sweeps.cache.use` set for this process, which is none unless a
+            command (`workbench study`, `reproduce`) set one.
+        fresh: recompute every case and overwrite its entry; None (default): as `use` set it
+            when `cache` is the default, else False.
     """
     _check_importable(fn)
     space = _as_space(space)
@@ -101,6 +112,7 @@ def run_sweep(
                 raise bad_value(name, value, "a parameter that is either fixed or swept, not both")
         cases = [type(c)(c.index, c.id, {**c.params, **fixed}) for c in cases]
     param_names = tuple(space.names) + tuple(fixed or ())
+    cache, fresh = case_cache.resolve(cache, fresh)
     runner = make_executor(
         executor,
         workers=workers,
@@ -115,20 +127,35 @@ def run_sweep(
         out_dir.mkdir(parents=True, exist_ok=True)
 
     records: list[CaseRecord | None] = [None] * len(cases)
-    bar = Progress(label, len(cases), "cases", enabled=progress)
+    keys, hits = _look_up(cache, fresh, fn, cases)
+    todo = [c for c in cases if c.index not in hits]
+    if hits:
+        label = f"{label} ({len(hits)} of {len(cases)} cases from the cache)"
+    bar = Progress(label, len(cases), "cases", enabled=progress, start=len(hits))
+
+    def take(record: CaseRecord) -> None:
+        nonlocal series_dir
+        if record.series is not None and out_dir is not None:
+            if series_dir is None:
+                series_dir = out_dir / "series"
+                series_dir.mkdir(exist_ok=True)
+            write_series_csv(series_dir / f"{record.id}.csv", record.series)
+            if not keep_series:
+                record.series = None
+        records[record.index] = record
+
     try:
-        with contextlib.closing(runner.run(fn, cases)) as stream:
-            for done, raw in enumerate(stream, start=1):
-                record = _checked(make_record(cases[raw["index"]], raw), param_names)
-                if record.series is not None and out_dir is not None:
-                    if series_dir is None:
-                        series_dir = out_dir / "series"
-                        series_dir.mkdir(exist_ok=True)
-                    write_series_csv(series_dir / f"{record.id}.csv", record.series)
-                    if not keep_series:
-                        record.series = None
-                records[record.index] = record
-                bar.update(done)
+        for index, raw in hits.items():
+            take(_checked(make_record(cases[index], raw), param_names))
+        bar.update(len(hits))
+        if todo:  # an executor is started only for cases left to run
+            with contextlib.closing(runner.run(fn, todo)) as stream:
+                for done, raw in enumerate(stream, start=len(hits) + 1):
+                    record = _checked(make_record(cases[raw["index"]], raw), param_names)
+                    if cache is not None and record.ok and keys.get(record.index):
+                        cache = _store(cache, keys[record.index], record)
+                    take(record)
+                    bar.update(done)
     finally:
         bar.close()
 
@@ -231,6 +258,44 @@ def _check_importable(fn) -> None:
         raise bad_value("fn", fn, allowed)
     if module == "__main__" and not hasattr(sys.modules["__main__"], "__file__"):
         raise bad_value("fn", fn, allowed + "; an interactive session's functions are not")
+
+
+def _look_up(cache, fresh: bool, fn, cases) -> tuple[dict[int, str | None], dict[int, dict]]:
+    """Each case's cache key, and the stored records of those the cache holds (none when
+    `fresh`)."""
+    keys: dict[int, str | None] = {}
+    hits: dict[int, dict] = {}
+    if cache is None:
+        return keys, hits
+    for case in cases:
+        try:
+            keys[case.index] = key = cache.key(fn, case.params)
+        except TypeError:  # a value with no canonical form: run it, never store it
+            keys[case.index] = None
+            cache.misses += 1
+            continue
+        raw = None if fresh else cache.load(key)
+        if raw is None:
+            cache.misses += 1
+        else:
+            hits[case.index] = raw
+    return keys, hits
+
+
+def _store(cache, key: str, record: CaseRecord):
+    """Stores a finished case; a cache that cannot be written is given up for the rest of
+    the sweep with one warning: the sweep's own results matter more than the cache."""
+    try:
+        cache.store(key, record)
+    except (OSError, TypeError, ValueError) as exc:
+        warnings.warn(
+            f"case cache {cache.folder}: could not store a case ({exc}); "
+            "the sweep goes on without storing",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return None
+    return cache
 
 
 def _checked(record: CaseRecord, param_names: tuple[str, ...]) -> CaseRecord:

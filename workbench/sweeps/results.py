@@ -185,6 +185,9 @@ class CaseRecord:
     traceback: str = ""
     pid: int | None = None
     host: str = ""
+    cached: bool = False
+    """Taken from the case cache (`workbench.sweeps.cache`): wall_time_s, pid and host are
+    then those of the run that computed it."""
 
     @property
     def ok(self) -> bool:
@@ -213,6 +216,11 @@ class SweepResult:
     def ok(self) -> np.ndarray:
         """Boolean mask, True where the case finished with status "ok"."""
         return np.array([r.ok for r in self.records], dtype=bool)
+
+    @property
+    def cached(self) -> np.ndarray:
+        """Boolean mask, True where the case was taken from the case cache."""
+        return np.array([r.cached for r in self.records], dtype=bool)
 
     @property
     def status(self) -> list[str]:
@@ -302,6 +310,7 @@ def make_record(case: Case, raw: dict) -> CaseRecord:
         traceback=raw.get("traceback", ""),
         pid=raw.get("pid"),
         host=raw.get("host", ""),
+        cached=raw.get("cached", False),
     )
 
 
@@ -334,7 +343,8 @@ def format_cell(v) -> str:
 
 
 def write_cases_csv(path: Path, result: SweepResult) -> None:
-    """One row per case in declared order: index, id, parameters, metrics, status, error, time."""
+    """One row per case in declared order: index, id, parameters, metrics, status, error, time
+    and whether it came from the case cache."""
     header = [
         "index",
         "id",
@@ -343,6 +353,7 @@ def write_cases_csv(path: Path, result: SweepResult) -> None:
         "status",
         "error",
         "wall_time_s",
+        "cached",
     ]
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
@@ -357,6 +368,7 @@ def write_cases_csv(path: Path, result: SweepResult) -> None:
                     r.status,
                     r.error,
                     f"{r.wall_time_s:.6f}",
+                    format_cell(r.cached),
                 ]
             )
 

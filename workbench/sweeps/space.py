@@ -25,7 +25,7 @@ import numpy as np
 from workbench.errors import bad_value
 
 # Columns cases.csv writes around the parameters; a parameter may not take these names.
-RESERVED_NAMES = ("index", "id", "status", "error", "wall_time_s")
+RESERVED_NAMES = ("index", "id", "status", "error", "wall_time_s", "cached")
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*$")
 _ID_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
