@@ -30,6 +30,16 @@ def studies() -> dict[str, Study]:
 
 
 def get_study(name: str) -> Study:
+    """The study called `name`: its own module first (study `a-b` lives in `a_b.py`), so a
+    command on one study imports only that one; the whole registry only to list the names."""
+    if isinstance(name, str) and name.replace("-", "_").isidentifier():
+        try:
+            module = importlib.import_module(f"{__name__}.{name.replace('-', '_')}")
+        except ModuleNotFoundError:
+            module = None
+        study = getattr(module, "STUDY", None)
+        if isinstance(study, Study) and study.name == name:
+            return study
     registry = studies()
     if name not in registry:
         raise bad_value("study", name, f"unknown; valid names: {', '.join(sorted(registry))}")

@@ -37,6 +37,7 @@ DESCRIPTION = "2.1: ManGo's reach over the 500 x 500 mm square vs strokes and tr
 
 GRID_POINTS = 501  # per side: 1 mm spacing, boundary included
 QUICK_GRID_POINTS = 101  # 5 mm
+MAX_GRID = 2001  # 0.25 mm spacing: 4 million points, ~100 MB of arrays per elbow
 ELBOWS = (+1, -1)
 APPENDIX1_SAMPLES = 501  # t ∈ [0, 5] s
 
@@ -51,8 +52,10 @@ def _settings(quick: bool, overrides: dict | None) -> dict:
             raise bad_value("override", key, f"unknown; valid keys: {', '.join(settings)}")
         settings[key] = value
     n = settings["grid_points"]
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise bad_value("grid_points", n, "need an integer ≥ 2 (points per side)")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= MAX_GRID:
+        raise bad_value(
+            "grid_points", n, f"an integer in [2, {MAX_GRID}] (points per side; n² in all)"
+        )
     if settings["placement"] not in ws.square_placements():
         raise bad_value(
             "placement", settings["placement"], f"valid: {', '.join(ws.square_placements())}"

@@ -5,6 +5,7 @@ and the `workbench cache` and `--fresh` commands."""
 from __future__ import annotations
 
 import csv
+import importlib
 import json
 import time
 from pathlib import Path
@@ -106,7 +107,19 @@ def test_a_partly_new_sweep_runs_only_its_new_cases(tmp_path, case_cache):
     assert result.cached.tolist() == [True] * N + [False, False]
 
 
-@pytest.mark.parametrize("change", ["param", "version", "source"])
+def _edited(name: str, monkeypatch):
+    """Makes the cache see a source file as edited: `name` is a module ("workbench.x.y") or
+    a name of `loaded_code` ("package/relative path")."""
+    if "/" in name:
+        package, _, relative = name.partition("/")
+        path = (dict(cache._digest_roots())[package] / relative).resolve()
+    else:
+        path = Path(importlib.import_module(name).__file__).resolve()
+    real = cache._file_digest
+    monkeypatch.setattr(cache, "_file_digest", lambda p: "0" * 64 if p == path else real(p))
+
+
+@pytest.mark.parametrize("change", ["param", "version", "source", "data"])
 def test_a_change_that_could_change_a_result_is_never_served(
     tmp_path, case_cache, monkeypatch, change
 ):
@@ -116,11 +129,43 @@ def test_a_change_that_could_change_a_result_is_never_served(
         kwargs["fixed"] = {"offset": 0.5}
     elif change == "version":
         monkeypatch.setattr(workbench, "__version__", workbench.__version__ + ".post1")
-    elif change == "source":
-        monkeypatch.setattr(cache, "code_digest", lambda: "0" * 64)
+    elif change == "source":  # the case function's own module, which surely ran
+        _edited("workbench.sweeps._selftest", monkeypatch)
+    elif change == "data":
+        monkeypatch.setattr(cache, "data_digest", lambda: "0" * 64)
     result = _sweep(tmp_path, "second", case_cache, **kwargs)
     assert _calls(tmp_path / "calls.txt") == list(range(N)) * 2
     assert not result.cached.any() and case_cache.hits == 0
+    if change == "source":
+        assert case_cache.stale == N and case_cache.corrupt == 0
+
+
+def test_an_edit_of_a_source_file_the_case_never_loaded_keeps_the_cache(
+    tmp_path, case_cache, monkeypatch
+):
+    first = _sweep(tmp_path, "first", case_cache)
+    ran = set(first[0].code)
+    assert "workbench/sweeps/_selftest.py" in ran and "workbench/sweeps/cache.py" in ran
+    folders = dict(cache._digest_roots())
+    every = {
+        f"{name}/{p.relative_to(folder).as_posix()}"
+        for name, folder in folders.items()
+        for p in folder.rglob("*.py")
+        if "__pycache__" not in p.parts
+    }
+    unloaded = sorted(every - ran)
+    if not unloaded:
+        pytest.skip("this process has loaded every workbench module")
+    _edited(unloaded[0], monkeypatch)
+    result = _sweep(tmp_path, "second", case_cache)
+    assert result.cached.all() and _calls(tmp_path / "calls.txt") == list(range(N))
+
+
+def test_loaded_code_names_files_that_exist_with_their_content():
+    code = cache.loaded_code()
+    assert "workbench/sweeps/cache.py" in code and cache.code_unchanged(code)
+    assert not cache.code_unchanged({**code, "workbench/sweeps/cache.py": "0" * 64})
+    assert not cache.code_unchanged({"workbench/no_such_module.py": "0" * 64})
 
 
 def test_keys_tell_apart_values_json_would_merge_and_ignore_the_order_of_names():
@@ -399,3 +444,17 @@ def test_a_quick_study_run_twice_is_served_from_the_cache_with_the_same_summary(
     assert _without_cached(first / "cases.csv") == _without_cached(second / "cases.csv")
     assert _series(first) == _series(second)
     assert timings[1] < 0.5 * timings[0], timings
+
+
+@pytest.mark.slow
+def test_an_edit_of_one_study_recomputes_that_study_only(tmp_path, capsys, user_cache, monkeypatch):
+    def run_both(folder):
+        for name in ("puma-force", "mango-sweep"):
+            assert main(["study", name, "--quick", "--out", str(tmp_path / folder)]) == 0
+        return capsys.readouterr().out.splitlines()
+
+    run_both("first")
+    _edited("workbench.studies.mango_sweep", monkeypatch)  # as if its code had changed
+    puma, mango = run_both("second")
+    assert puma.endswith("(2 of 2 cases from the cache)")
+    assert "from the cache" not in mango

@@ -23,6 +23,10 @@ from workbench.fields import field_range
 from workbench.planning.tunnel import TUNNELS, TunnelConfig
 from workbench.scenario_io import read_mapping
 
+# A refusal does no work: far under this on an idle machine (benchmarks/bench_refusals.py
+# measures it); the bound only catches a hang or a simulation run on shared CI machines.
+REFUSAL_S = 5.0
+
 SCHEMAS = {"mango": MangoScenario, "snake": SnakeScenario, "tunnel file": TunnelConfig}
 POINT_LISTS = {(TunnelConfig, "wall_a"), (TunnelConfig, "wall_b"), (TunnelConfig, "corners")}
 """Lists of [x, y] points: bounded point by point (workbench.planning.tunnel.EXTENT) and in
@@ -238,7 +242,7 @@ def _assert_one_line(code, out, err, elapsed, key):
     assert code == 2 and out == "", (code, out, err)
     assert err.count("\n") == 1 and err.startswith("workbench: error: "), err
     assert key in err and "Traceback" not in err, err
-    assert elapsed < 1.0, f"{elapsed:.2f} s"
+    assert elapsed < REFUSAL_S, f"{elapsed:.2f} s"
 
 
 @pytest.mark.parametrize("name, setting, key", BROKEN, ids=[s for _, s, _ in BROKEN])

@@ -225,4 +225,7 @@ def test_study_rejects_bad_overrides(tmp_path):
         study.run(tmp_path / "x", quick=True, overrides={"grid": 5})
     with pytest.raises(WorkbenchInputError, match="grid_points"):
         study.run(tmp_path / "x", quick=True, overrides={"grid_points": 1})
+    # 200 000 per side would ask for 298 GiB: refused before any array is made
+    with pytest.raises(WorkbenchInputError, match=r"grid_points = 200000: an integer in \[2, "):
+        study.run(tmp_path / "x", quick=True, overrides={"grid_points": 200_000})
     assert not (tmp_path / "x").exists()

@@ -1,7 +1,8 @@
-"""The `workbench` command: list, run, study, reproduce, diagram.
+"""The `workbench` command: list, run, study, sweep, reproduce, diagram, compare, cache.
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the parameter, its value and
-what is allowed), 1 a failed run. This module is the top of the import graph: it is the one
+what is allowed) or a run that diverged, 1 a study or sweep whose cases partly failed (the
+finished ones kept), 130 Ctrl+C, 143 SIGTERM. This module is the top of the import graph: it is the one
 place in `workbench` that reaches up to `workbench.diagrams` and `workbench.studies`.
 """
 

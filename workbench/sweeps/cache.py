@@ -12,12 +12,17 @@ The key (`case_key`) is the SHA-256 of canonical JSON holding
     * the case function, as "module:qualname";
     * its params (swept and fixed) — tuples, arrays and numpy scalars tagged with their type,
       so only equal values of one type share a key;
-    * the code: `workbench.__version__`, `code_digest()` (every source and data file of the
-      installed package), the digest of the case function's own file when it lies outside
-      the package, and the versions of Python, Drake, NumPy and SciPy.
-So an edit of any workbench file invalidates every entry, those of studies it cannot change
-included: coarse, but never stale. What a case function reads must be in its params or in
-those files (a scenario file elsewhere on disk: its content or digest in the params).
+    * the code's version and data: `workbench.__version__`, `data_digest()` (every data
+      file of the installed package: scenarios, tunnels, models), the digest of the case
+      function's own file when it lies outside the package, and the versions of Python,
+      Drake, NumPy and SciPy.
+The Python source is checked apart: an entry records every workbench source file that was
+loaded in the process that computed it (`loaded_code`, name → SHA-256; code that ran was
+loaded, so this covers all of it), and is served only while each of those files is
+unchanged. An edit of one study therefore recomputes that study's cases and no other's,
+while an edit of a module every chapter loads recomputes them all; a changed data file
+recomputes everything. What a case function reads must be in its params or in those files
+(a scenario file elsewhere on disk: its content or digest in the params).
 
 An entry is `<folder>/<key[:2]>/<key>.json` (the key; the record: metrics, status, wall
 time, pid and host; and a checksum of that payload) and, when the case
@@ -84,14 +89,15 @@ class CaseCache:
     """Finished cases in `folder`, one entry per key; see the module docstring.
 
     Counters for what a command reports: `hits` (cases served), `misses` (looked up and not
-    served: absent, corrupt or a fresh run), `stored`, `corrupt` (entries dropped).
+    served: absent, corrupt, stale or a fresh run), `stored`, `corrupt` (entries dropped as
+    broken), `stale` (entries dropped because a source file they ran has changed).
     """
 
     def __init__(self, folder: Path | str):
         if not isinstance(folder, (str, os.PathLike)):
             raise bad_value("cache folder", folder, "a folder path")
         self.folder = Path(folder)
-        self.hits = self.misses = self.stored = self.corrupt = 0
+        self.hits = self.misses = self.stored = self.corrupt = self.stale = 0
 
     @classmethod
     def default(cls) -> CaseCache:
@@ -124,11 +130,14 @@ class CaseCache:
             raw = _read_entry(key, text, npz_path)
         except Exception:  # noqa: BLE001 — any flaw makes the entry untrusted, not an error
             return self._drop(key)
+        if not code_unchanged(raw["code"]):
+            self.stale += 1
+            return self._drop(key, corrupt=False)
         self.hits += 1
         return raw
 
-    def _drop(self, key: str) -> None:
-        self.corrupt += 1
+    def _drop(self, key: str, *, corrupt: bool = True) -> None:
+        self.corrupt += corrupt
         for path in self._paths(key):
             with contextlib.suppress(OSError):
                 path.unlink()
@@ -156,6 +165,7 @@ class CaseCache:
             "pid": record.pid,
             "host": record.host,
             "series": series,
+            "code": record.code,
         }
         entry = {
             "format": FORMAT,
@@ -212,6 +222,9 @@ def _read_entry(key: str, text: str, npz_path: Path) -> dict:
         raise ValueError("checksum")
     if not isinstance(payload["metrics"], dict):
         raise ValueError("metrics")
+    code = payload.get("code")
+    if not (isinstance(code, dict) and code):  # an entry that cannot say what ran is not served
+        raise ValueError("code")
     series = None
     if payload["series"] is not None:
         names, digest = payload["series"]["names"], payload["series"]["sha256"]
@@ -237,6 +250,7 @@ def _read_entry(key: str, text: str, npz_path: Path) -> dict:
         "pid": payload["pid"],
         "host": payload["host"],
         "cached": True,
+        "code": code,
     }
 
 
@@ -277,7 +291,7 @@ def case_key(fn: Callable, params: Mapping) -> str:
         "fn": f"{fn.__module__}:{fn.__qualname__}",
         "params": _canonical(dict(params)),
         "workbench": workbench.__version__,
-        "source": code_digest(),
+        "data": data_digest(),
         "module": _outside_module_digest(fn.__module__),
         "runtime": _runtime(),
     }
@@ -329,7 +343,7 @@ def _digest_roots() -> tuple[tuple[str, Path], ...]:
 
 
 @functools.cache
-def _source_digest() -> str:
+def _source_digest(suffixes: tuple[str, ...] = DIGESTED_SUFFIXES) -> str:
     roots = _digest_roots()
     nested = {folder for _, folder in roots[1:]}
     h = hashlib.sha256()
@@ -342,7 +356,7 @@ def _source_digest() -> str:
                 for d in dirnames
                 if d != "__pycache__" and not d.startswith(".") and here / d not in nested
             )
-            files += [here / f for f in filenames if f.endswith(DIGESTED_SUFFIXES)]
+            files += [here / f for f in filenames if f.endswith(suffixes)]
         for path in sorted(files):
             relative = path.relative_to(folder).as_posix()
             h.update(f"{name}/{relative}\0".encode())
@@ -355,6 +369,64 @@ def code_digest() -> str:
     `workbench` package and its `diagrams`, `studies` and `models` folders, by path and
     content; computed once per process."""
     return _source_digest()
+
+
+def data_digest() -> str:
+    """SHA-256 over the data files `code_digest` reads (all but the Python source)."""
+    return _source_digest(tuple(s for s in DIGESTED_SUFFIXES if s != ".py"))
+
+
+def loaded_code() -> dict[str, str]:
+    """Every workbench source file loaded in this process, "package/relative path" →
+    SHA-256: what a case computed here may have run."""
+    code = {}
+    for module in list(sys.modules.values()):
+        found = _source_name(getattr(module, "__file__", None))
+        if found is not None:
+            name, path = found
+            code[name] = _file_digest(path)
+    return dict(sorted(code.items()))
+
+
+@functools.lru_cache(maxsize=65536)
+def _source_name(file: str | None) -> tuple[str, Path] | None:
+    """("package/relative path", resolved path) of a module file inside the digested
+    folders, else None; remembered, as a process holds a thousand modules."""
+    if not file or not file.endswith(".py"):
+        return None
+    path = Path(file).resolve()
+    for name, folder in reversed(_digest_roots()):  # mapped folders before the package
+        if path.is_relative_to(folder):
+            return f"{name}/{path.relative_to(folder).as_posix()}", path
+    return None
+
+
+def code_unchanged(code: dict[str, str]) -> bool:
+    """Whether each recorded source file still exists here with the recorded content."""
+    folders = dict(_digest_roots())
+    for name, digest in code.items():
+        package, _, relative = name.partition("/")
+        folder = folders.get(package)
+        if folder is None or not relative:
+            return False
+        try:
+            if _file_digest((folder / relative).resolve()) != digest:
+                return False
+        except OSError:
+            return False
+    return True
+
+
+_FILE_DIGESTS: dict[tuple[Path, int, int], str] = {}
+
+
+def _file_digest(path: Path) -> str:
+    """A file's SHA-256, read once per (path, mtime, size) in a process."""
+    stat = path.stat()
+    key = (path, stat.st_mtime_ns, stat.st_size)
+    if key not in _FILE_DIGESTS:
+        _FILE_DIGESTS[key] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return _FILE_DIGESTS[key]
 
 
 @functools.cache
@@ -425,6 +497,9 @@ __all__ = [
     "CaseCache",
     "active",
     "case_key",
+    "code_unchanged",
+    "data_digest",
+    "loaded_code",
     "code_digest",
     "resolve",
     "use",

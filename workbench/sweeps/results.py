@@ -81,6 +81,10 @@ def run_case(fn: Callable, index: int, params: dict) -> dict:
     record["wall_time_s"] = time.perf_counter() - start
     record["pid"] = os.getpid()
     record["host"] = socket.gethostname()
+    if record["status"] == "ok":  # what the case cache checks before it serves the result
+        from workbench.sweeps.cache import loaded_code
+
+        record["code"] = loaded_code()
     return record
 
 
@@ -188,6 +192,9 @@ class CaseRecord:
     cached: bool = False
     """Taken from the case cache (`workbench.sweeps.cache`): wall_time_s, pid and host are
     then those of the run that computed it."""
+    code: dict | None = None
+    """The workbench source files loaded where the case ran, name → SHA-256: the cache
+    serves the case again only while every one of them is unchanged."""
 
     @property
     def ok(self) -> bool:
@@ -311,6 +318,7 @@ def make_record(case: Case, raw: dict) -> CaseRecord:
         pid=raw.get("pid"),
         host=raw.get("host", ""),
         cached=raw.get("cached", False),
+        code=raw.get("code"),
     )
 
 
