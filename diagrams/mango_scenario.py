@@ -37,9 +37,6 @@ CONTACT_APPROXIMATIONS = SAP_APPROXIMATIONS
 MAX_ROBOTS = 8
 """The most robots in `robots`: a 0.1 m box has room for few grasps, and each robot adds a
 plant, two cylinders and their loggers."""
-MAX_LOG_SAMPLES = 100_000
-"""The most logged samples one run may take (duration / log_period): a 100 s run logged every
-millisecond; each sample holds every robot's state, strokes, pressures and grasp forces."""
 PLANE_EXTENT = 5.0
 """[m] |x|, |y| bound of every position in {S} (path, bases): ManGo reaches 0.8 m, so a few
 metres covers any layout of a few robots."""
@@ -247,7 +244,7 @@ class MangoScenario:
     """Drake's Simulator settings."""
     log_period: float = quantity(0.01, "s", above=0.0, at_most=1.0, noun="period")
     """Sampling period of the logged signals [s], a whole multiple of time_step, at most
-    `MAX_LOG_SAMPLES` over the run. (The plant's output ports are unsampled,
+    `workbench.scenario_io.MAX_LOG_SAMPLES` over the run. (The plant's output ports are unsampled,
     `mango_plant_config`: a log between two steps would solve a step from the held state at a
     later time, forces that no step applies, at the cost of an extra solve.)"""
     gravity: float = quantity(9.81, "m/s²", at_least=0.0, at_most=100.0, noun="gravity")
@@ -275,15 +272,6 @@ class MangoScenario:
                 "(set the two together)",
             )
         self.path.validate()
-        samples = self.sim_duration / self.log_period
-        if samples > MAX_LOG_SAMPLES:
-            raise bad_value(
-                "log_period",
-                self.log_period,
-                f"at least {self.sim_duration / MAX_LOG_SAMPLES:.3g} s: {self.sim_duration:g} s "
-                f"in at most {MAX_LOG_SAMPLES:,} samples (and a whole multiple of "
-                "plant.time_step)",
-            )
         if len(self.robots) == 1:
             raise bad_value("robots", "1 robot", "at least two (or empty for Appendix 1's two)")
         if len(self.robots) > MAX_ROBOTS:
@@ -329,7 +317,6 @@ class MangoScenario:
 __all__ = [
     "CONTACT_APPROXIMATIONS",
     "DRIVE_KINDS",
-    "MAX_LOG_SAMPLES",
     "MAX_ROBOTS",
     "PLANE_EXTENT",
     "IdealDriveConfig",

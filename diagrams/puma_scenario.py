@@ -21,11 +21,6 @@ SWITCH_MODES = ("contact", "schedule")
 TIME_LIMIT = 3600.0
 """The longest duration or switch time [s]: an hour of simulated massage."""
 
-MAX_LOG_SAMPLES = 500_000
-"""The most samples of the run's loggers (duration / log_period): ≈ 50 values each, so at most
-≈ 200 MB of logs and ≈ 50 s of Python monitor evaluations (0.1 ms a sample). An hour's run
-(TIME_LIMIT) logs 360,000 at the default 10 ms."""
-
 
 def puma_plant_config() -> MultibodyPlantConfig:
     """Chapter 1's plant: 1 ms steps of SAP (the drives' implicit PD, (8)), hydroelastic
@@ -190,14 +185,6 @@ class PumaScenario:
                 f"a period in [plant.time_step = {self.time_step}, 1] s",
             )
         self.path.validate()
-        samples = self.sim_duration / self.log_period
-        if samples > MAX_LOG_SAMPLES:
-            raise bad_value(
-                "log_period",
-                self.log_period,
-                f"a period giving at most {MAX_LOG_SAMPLES:,} log samples over the run's "
-                f"{self.sim_duration:g} s (this one: {samples:,.0f}); a longer period",
-            )
         self.contact.validate(make_surface(self.path.surface))
         self.drive.validate()
         self.tool.validate()

@@ -2,7 +2,6 @@
 given through the command line, either runs or ends in one line on stderr and exit 2; no
 traceback, no signal, no hang."""
 
-import math
 import os
 import time
 
@@ -82,4 +81,4 @@ def test_any_value_for_any_field_runs_or_is_one_line_and_exit_2(chapter, data, c
         if "diverged" not in err:
             assert elapsed < 10.0, (argv, elapsed)  # refused before any simulation
     else:
-        assert "simulated" in out and math.isfinite(elapsed)
+        assert out.startswith(f"{SCENARIOS[chapter]}: simulated ") and err == "", (argv, err)

@@ -258,9 +258,9 @@ def test_the_sample_count_caps_name_the_period(capsys):
     settings = ["duration=600", "log_period=0.001"]
     code, out, err, elapsed = _run_cli(capsys, "snake-tunnel-um", *settings)
     _assert_one_line(code, out, err, elapsed, "log_period = 0.001: at least")
-    settings = ["duration=120", "plant.time_step=0.001", "log_period=0.001", "drive.substeps=1"]
+    settings = ["duration=120", "plant.time_step=0.0002", "log_period=0.0002", "drive.substeps=1"]
     code, out, err, elapsed = _run_cli(capsys, "mango-carry", *settings)
-    _assert_one_line(code, out, err, elapsed, "log_period = 0.001: at least 0.0012 s")
+    _assert_one_line(code, out, err, elapsed, "log_period = 0.0002: at least 0.00024 s")
 
 
 def test_too_many_robots_is_one_line(capsys):

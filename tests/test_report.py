@@ -89,7 +89,8 @@ def test_the_opening_table_has_one_short_row_per_claim_with_the_checks_verdict()
     assert c2.endswith("| ✓ |") and "max \\|f − f_d\\|" in c2
     assert next(r for r in rows if "C5 forces" in r).endswith("| ✗ |")
     assert sum("not checked in this run" in r for r in rows) == len(CLAIMS) - 2
-    assert "![force](puma-force/force.png)" in text and "[summary.json](puma-force/summary.json)"
+    assert "![force](puma-force/force.png)" in text
+    assert "[summary.json](puma-force/summary.json)" in text
     assert "*Criterion:* force error under 5 %" in text and "the long account" in text
     assert "| kelvin_voigt | max \\|f − f_d\\| / f_d | 0.036 | ≤ 0.05 |  | ✓ |" in text
 

@@ -156,23 +156,9 @@ def claims_data(results: list[tuple[str, ClaimResult]]) -> dict:
                 "links": r.links,
             }
         )
-    for entry in data.values():
-        entry["verdict"] = verdict(
-            [Check(**_check_args(row)) for res in entry["results"] for row in res["checks"]]
-        )
+    for claim, entry in data.items():
+        entry["verdict"] = verdict([c for _, r in results if r.claim == claim for c in r.checks])
     return data
-
-
-def _check_args(row: dict) -> dict:
-    threshold = row["threshold"]
-    return {
-        "case": row["case"],
-        "quantity": row["quantity"],
-        "measured": row["measured"],
-        "comparison": row["comparison"],
-        "threshold": tuple(threshold) if isinstance(threshold, list) else threshold,
-        "unit": row["unit"],
-    }
 
 
 def _anchor(claim: str) -> str:

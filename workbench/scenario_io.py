@@ -211,6 +211,7 @@ def load_scenario(
     validate = getattr(scenario, "validate", None)
     if validate is not None:
         validate()
+    check_log_samples(scenario)
     check_steps(scenario)
     return scenario
 
@@ -244,6 +245,27 @@ def merge_fields(base: dict, over: dict) -> dict:
 MAX_STEPS = 2_000_000
 """The most plant steps one run may take (duration / plant.time_step): 2000 s of simulated
 time at chapter 1's 1 ms step, some minutes of wall time; more is a typo, not a study."""
+
+
+MAX_LOG_SAMPLES = 500_000
+"""The most samples one logger may take over a run (duration / log_period): a few hundred MB
+of logs at most; a finer log is a typo, not a study."""
+
+
+def check_log_samples(scenario) -> None:
+    """One line when the loggers would take more than `MAX_LOG_SAMPLES` samples (a chapter
+    whose samples are large, as the snake's with many links, caps them tighter itself)."""
+    period = getattr(scenario, "log_period", None)
+    duration = getattr(scenario, "sim_duration", None)
+    if period is None or duration is None or not period > 0:
+        return
+    if not duration / period <= MAX_LOG_SAMPLES:
+        raise bad_value(
+            "log_period",
+            period,
+            f"at least {duration / MAX_LOG_SAMPLES:.3g} s: {duration:g} s in at most "
+            f"{MAX_LOG_SAMPLES:,} log samples",
+        )
 
 
 def check_steps(scenario) -> None:
