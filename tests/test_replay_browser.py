@@ -251,21 +251,28 @@ def test_replay_renders_the_scene_in_headless_chromium(tmp_path, chromium_path):
     # 8 s of page time: the 0.5 s animation has played out and clamps on its last frame.
     seconds = _screenshot(chromium_path, scene_html, tmp_path / "scene.png", virtual_time_ms=8000)
     _screenshot(chromium_path, empty_html, tmp_path / "empty.png", virtual_time_ms=8000)
-    # 0.1 s of page time: the ball is still falling.
-    _screenshot(chromium_path, scene_html, tmp_path / "early.png", virtual_time_ms=100)
     print(f"replay {scene_bytes} bytes; chromium took {seconds:.1f} s")
 
-    scene, early = _colour_masks(tmp_path / "scene.png"), _colour_masks(tmp_path / "early.png")
+    scene = _colour_masks(tmp_path / "scene.png")
     blank = _colour_masks(tmp_path / "empty.png")
     for colour in ("red", "green", "blue"):
         # Meshcat's world axes draw a few red and blue pixels even in the empty scene.
         assert scene[colour].sum() > 300, f"{colour} body not drawn"
         assert scene[colour].sum() > 5 * blank[colour].sum(), f"{colour}: scene ~ empty scene"
     # Image rows grow downwards: the falling ball sits higher early in the replay than at
-    # rest on the table. A replay without the recorded animation shows the final pose only.
-    early_row = np.nonzero(early["blue"])[0].mean()
+    # rest on the table. A replay without the recorded animation shows the final pose only,
+    # at any page time. Chromium's virtual time runs on a little while the page loads, by a
+    # varying amount on a busy machine, so the early frame is taken at shorter times until
+    # one shows the ball still high.
     final_row = np.nonzero(scene["blue"])[0].mean()
-    assert final_row - early_row > 30, (early_row, final_row)
+    early_rows = []
+    for page_ms in (100, 50, 20, 5):
+        _screenshot(chromium_path, scene_html, tmp_path / "early.png", virtual_time_ms=page_ms)
+        early = _colour_masks(tmp_path / "early.png")["blue"]
+        early_rows.append(np.nonzero(early)[0].mean() if early.any() else float("nan"))
+        if final_row - early_rows[-1] > 30:
+            break
+    assert final_row - early_rows[-1] > 30, (early_rows, final_row)
 
 
 def test_cli_replay_of_the_massage_scenario_is_drawn(tmp_path, chromium_path):
