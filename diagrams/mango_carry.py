@@ -188,6 +188,37 @@ class MangoRun:
         e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
         return e
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every logged signal by field name, time-major (T, …) with robot i's values in
+        block i: a sweep case's series, from which `from_arrays` rebuilds the run."""
+        out = {name: getattr(self, name) for name in _BOX_LOGGED}
+        for name in _ROBOT_LOGGED:
+            a = getattr(self, name)
+            out[name] = np.moveaxis(a, 1, 0).reshape(len(self.t), -1)
+        return out
+
+    @classmethod
+    def from_arrays(
+        cls, arrays, carry: MangoCarryPlan, drive_kind: str, wall_time: float
+    ) -> MangoRun:
+        """The run whose `arrays()` (or a sweep series of them, 2-D arrays split into
+        columns) are `arrays`; `carry` is the scenario's plan, which the run does not log."""
+        from workbench.sweeps.results import series_array
+
+        names = carry.plan.robot_names
+        fields = {name: series_array(arrays, name) for name in _BOX_LOGGED}
+        fields["t"] = fields["t"].ravel()
+        for name, shape in _ROBOT_LOGGED.items():
+            a = series_array(arrays, name).reshape(len(fields["t"]), len(names), *shape)
+            fields[name] = np.ascontiguousarray(np.moveaxis(a, 0, 1))
+        return cls(
+            **fields,
+            robot_names=names,
+            drive_kind=drive_kind,
+            box_mass=BOX_MASS,
+            wall_time=wall_time,
+        )
+
     def columns(self) -> dict[str, np.ndarray]:
         """Named columns for timeseries.csv (robot i's columns carry the suffix _{i+1})."""
         cols: dict[str, np.ndarray] = {"t": self.t}
@@ -213,6 +244,23 @@ class MangoRun:
                     cols[f"supply_flow{k + 1}{s}"] = self.supply_mass_flow[i, :, k]
                     cols[f"air_supplied{k + 1}{s}"] = self.air_mass_supplied[i, :, k]
         return cols
+
+
+_BOX_LOGGED = ("t", "box_pose", "box_pose_planned", "box_velocity")
+#: Per-robot signals and the shape of one robot's sample.
+_ROBOT_LOGGED = {
+    "theta": (4,),
+    "theta_dot": (4,),
+    "theta_planned": (4,),
+    "strokes": (2,),
+    "stroke_speeds": (2,),
+    "strokes_planned": (2,),
+    "grasp_forces": (3,),
+    "chamber_pressures": (2, 2),
+    "supply_mass_flow": (2,),
+    "air_mass_supplied": (2,),
+    "valve_command": (2,),
+}
 
 
 def _yaw(R: np.ndarray) -> np.ndarray:

@@ -172,6 +172,21 @@ class PumaRun:
     def tracking_error(self) -> np.ndarray:
         return self.q - self.q_desired
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every logged signal by field name (rows = samples): a sweep case's series, from
+        which `from_arrays` rebuilds the run."""
+        return {name: getattr(self, name) for name in _LOGGED}
+
+    @classmethod
+    def from_arrays(cls, arrays, plan: SurfacePathPlan, wall_time: float) -> "PumaRun":
+        """The run whose `arrays()` (or a sweep series of them, (N, k) arrays split into
+        columns) are `arrays`; `plan` is the scenario's, which the run does not log."""
+        from workbench.sweeps.results import series_array
+
+        fields = {name: series_array(arrays, name) for name in _LOGGED}
+        switch_time = _first_time(fields["t"], fields["mode"] == 1.0)
+        return cls(**fields, plan=plan, wall_time=wall_time, switch_time=switch_time)
+
     def columns(self) -> dict[str, np.ndarray]:
         """Named columns for timeseries.csv."""
         cols = {"t": self.t}
@@ -190,6 +205,20 @@ class PumaRun:
         for i, name in enumerate(["fx", "fy", "fz", "f_total", "f_normal", "f_friction"]):
             cols[name] = self.contact[:, i]
         return cols
+
+
+_LOGGED = (
+    "t",
+    "q",
+    "v",
+    "q_desired",
+    "v_desired",
+    "torque",
+    "contact",
+    "tool_joint",
+    "tool_force",
+    "mode",
+)
 
 
 def ReadPumaRun(built: PumaMassageDiagram, context, wall_time: float = 0.0) -> PumaRun:

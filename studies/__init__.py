@@ -14,7 +14,7 @@ import importlib
 import pkgutil
 
 from workbench.errors import bad_value
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 
 
 @functools.cache
@@ -46,4 +46,4 @@ def get_study(name: str) -> Study:
     return registry[name]
 
 
-__all__ = ["Study", "get_study", "studies"]
+__all__ = ["Study", "StudyCases", "get_study", "studies"]

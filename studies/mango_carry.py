@@ -23,6 +23,7 @@ the pneumatic dynamics; the frames show which components are "mirror images".
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +45,8 @@ from workbench.mango_metrics import (
 from workbench.mango_model import BOX_FRICTION, BOX_MASS
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.scenario_io import scenario_to_dict
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
+from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "mango-carry"
 DESCRIPTION = "2.3: two ManGo robots carry the box corner to corner (Fig. 2.12-2.14), claim C5"
@@ -71,6 +73,23 @@ YAW_BOUND = np.radians(2.0)
 QUICK = {"path.duration": 2.5, "settle_time": 0.2}
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """The study's four runs as sweep cases (the scenario checked and planned first)."""
+    settings = {**(QUICK if quick else {}), **(overrides or {})}
+    get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    params = [{"overrides": json.dumps({**settings, **extra})} for _, extra in CASES]
+    return StudyCases(simulate_case, CaseList(params, ids=[case for case, _ in CASES]))
+
+
+def simulate_case(params: dict) -> CaseResult:
+    """Sweep case: one run of the scenario under `params["overrides"]` (JSON); its series is
+    every logged signal (`MangoRun.arrays`)."""
+    entry = get_scenario(SCENARIO)
+    run_, _ = entry.simulate(entry.load(json.loads(params["overrides"])), progress=False)
+    metrics = {"simulation_wall_time_s": run_.wall_time, "drive_kind": run_.drive_kind}
+    return CaseResult(metrics, run_.arrays())
+
+
 def run(
     out_dir: Path,
     *,
@@ -81,28 +100,39 @@ def run(
     workers: int | None = None,
     dask: str | None = None,
 ) -> dict:
-    """Runs the four cases in this process (the plots need whole runs) and writes `out_dir`
-    whole or not at all; the sweep-engine options are accepted and unused."""
-    del executor, workers, dask
+    """Runs the four cases and writes `out_dir` whole or not at all."""
+    from workbench.diagrams.mango_carry import MangoRun
+
+    spec = cases(quick, overrides)
+    result = run_sweep(
+        spec.fn,
+        spec.space,
+        executor=executor,
+        workers=workers,
+        dask=dask,
+        progress=progress,
+        label=NAME,
+    )
+    result.raise_if_failed(NAME)
     entry = get_scenario(SCENARIO)
-    settings = {**(QUICK if quick else {}), **(overrides or {})}
-    entry.check(settings)  # bad input fails before the first run
-    cases = []
-    for case, case_overrides in CASES:
-        scenario = entry.load({**settings, **case_overrides})
-        run_, built = entry.simulate(scenario, progress=progress)
-        cases.append((case, scenario, run_, built.carry))
+    runs = []
+    for (case, _), record in zip(CASES, result.records, strict=True):
+        scenario = entry.load(json.loads(record.params["overrides"]))
+        carry = entry.plan(scenario)
+        m = record.metrics
+        r = MangoRun.from_arrays(record.series, carry, m["drive_kind"], m["simulation_wall_time_s"])
+        runs.append((case, scenario, r, carry))
 
     with atomic_directory(out_dir) as tmp:
         summary = {
             "study": NAME,
             "quick": quick,
             "start_window_s": START_WINDOW,
-            "closed_forms": closed_forms(cases[0][1]),
+            "closed_forms": closed_forms(runs[0][1]),
             "cases": {},
             "provenance": provenance(),
         }
-        for case, scenario, r, carry in cases:
+        for case, scenario, r, carry in runs:
             csv_name = "timeseries.csv" if case == CASES[0][0] else f"timeseries_{case}.csv"
             write_csv(tmp / csv_name, r.columns())
             summary["cases"][case] = {
@@ -110,7 +140,7 @@ def run(
                 "metrics": case_metrics(r, scenario, carry),
                 "timeseries": csv_name,
             }
-        _plots(tmp, cases)
+        _plots(tmp, runs)
         write_json(tmp / "summary.json", summary)
     return summary
 
@@ -426,4 +456,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(4, 2),
+    cases=cases,
 )

@@ -27,7 +27,7 @@ import numpy as np
 from workbench.claims import ClaimResult
 from workbench.diagrams import get_scenario
 from workbench.outputs import atomic_directory, provenance, write_json
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "mango-sweep"
@@ -99,6 +99,21 @@ def _gain_overrides(overrides: dict) -> dict:
     return {k[len(prefix) :]: v for k, v in overrides.items() if k.startswith(prefix)}
 
 
+def _grid(quick: bool) -> dict[str, list]:
+    return {
+        "duration": list(QUICK_DURATIONS if quick else DURATIONS),
+        "supply_gauge": list(QUICK_SUPPLY_GAUGE if quick else SUPPLY_GAUGE),
+        "gain_scale": list(QUICK_GAIN_SCALES if quick else GAIN_SCALES),
+    }
+
+
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """The grid of move durations × supply pressures × gain scales, the scenario checked."""
+    settings = {**FIXED, **(overrides or {})}
+    get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    return StudyCases(case, Grid(_grid(quick)), {"overrides": json.dumps(settings)})
+
+
 def run(
     out_dir: Path,
     *,
@@ -111,23 +126,18 @@ def run(
 ) -> dict:
     from workbench.scenario_io import scenario_to_dict
 
-    settings = {**FIXED, **(overrides or {})}
-    scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
-    grid = {
-        "duration": list(QUICK_DURATIONS if quick else DURATIONS),
-        "supply_gauge": list(QUICK_SUPPLY_GAUGE if quick else SUPPLY_GAUGE),
-        "gain_scale": list(QUICK_GAIN_SCALES if quick else GAIN_SCALES),
-    }
-    space = Grid(grid)
+    spec = cases(quick, overrides)
+    scenario = get_scenario(SCENARIO).load(json.loads(spec.fixed["overrides"]))
+    grid = _grid(quick)
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            case,
-            space,
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed={"overrides": json.dumps(settings)},
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
         )
@@ -231,4 +241,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(20, 2),
+    cases=cases,
 )

@@ -20,7 +20,7 @@ import numpy as np
 
 from workbench.force_metrics import force_tracking
 from workbench.outputs import atomic_directory, provenance, write_json
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "puma-breathing"
@@ -59,6 +59,18 @@ def case(params: dict) -> CaseResult:
     return CaseResult(metrics=metrics, series=series)
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """The grid of control modes × breathing amplitudes × frequencies, the scenario checked."""
+    from workbench.diagrams import get_scenario
+
+    settings = dict(overrides or {})
+    get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    amplitudes = QUICK_AMPLITUDES_MM if quick else AMPLITUDES_MM
+    frequencies = QUICK_FREQUENCIES_HZ if quick else FREQUENCIES_HZ
+    space = Grid(mode=list(MODES), amplitude_mm=list(amplitudes), frequency_hz=list(frequencies))
+    return StudyCases(case, space, {"overrides": json.dumps(settings)})
+
+
 def run(
     out_dir: Path,
     *,
@@ -72,20 +84,19 @@ def run(
     from workbench.diagrams import get_scenario
     from workbench.scenario_io import scenario_to_dict
 
-    settings = dict(overrides or {})
-    scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    spec = cases(quick, overrides)
+    scenario = get_scenario(SCENARIO).load(dict(overrides or {}))
     amplitudes = QUICK_AMPLITUDES_MM if quick else AMPLITUDES_MM
     frequencies = QUICK_FREQUENCIES_HZ if quick else FREQUENCIES_HZ
-    space = Grid(mode=list(MODES), amplitude_mm=list(amplitudes), frequency_hz=list(frequencies))
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            case,
-            space,
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed={"overrides": json.dumps(settings)},
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
         )
@@ -196,4 +207,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(124, 14),
+    cases=cases,
 )

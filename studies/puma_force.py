@@ -22,7 +22,7 @@ import numpy as np
 from workbench.claims import Check, ClaimResult
 from workbench.force_metrics import force_tracking
 from workbench.outputs import atomic_directory, provenance, write_json
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseResult, Grid, run_sweep
 
 NAME = "puma-force"
@@ -78,6 +78,17 @@ def case(params: dict) -> CaseResult:
     return CaseResult(metrics=metrics, series=series)
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """A case per (mode, contact model), the scenario checked first."""
+    from workbench.diagrams import get_scenario
+
+    settings = {**(QUICK if quick else {}), **(overrides or {})}
+    get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    models = QUICK_MODELS if quick else MODELS
+    space = Grid(mode=list(MODES), contact_model=list(models))
+    return StudyCases(case, space, {"overrides": json.dumps(settings)})
+
+
 def run(
     out_dir: Path,
     *,
@@ -88,21 +99,20 @@ def run(
     workers: int | None = None,
     dask: str | None = None,
 ) -> dict:
-    settings = {**(QUICK if quick else {}), **(overrides or {})}
-    models = QUICK_MODELS if quick else MODELS
-    space = Grid(mode=list(MODES), contact_model=list(models))
     from workbench.diagrams import get_scenario
 
-    scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    spec = cases(quick, overrides)
+    models = QUICK_MODELS if quick else MODELS
+    scenario = get_scenario(SCENARIO).load(json.loads(spec.fixed["overrides"]))
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            case,
-            space,
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed={"overrides": json.dumps(settings)},
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
         )
@@ -229,4 +239,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(62, 3),
+    cases=cases,
 )

@@ -47,7 +47,7 @@ from workbench.force_metrics import (
     step_response,
 )
 from workbench.outputs import atomic_directory, provenance, write_json
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "puma-force-gains"
@@ -216,6 +216,17 @@ def _cases(quick: bool, tissue_damping: float) -> tuple[list[dict], list[str]]:
     return cases, ids
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """The k_pf sweep, the ζ sweeps and the undamped-tissue cases (each pair once), the
+    scenario checked first."""
+    from workbench.diagrams import get_scenario
+
+    settings = {**STEP, **(overrides or {})}
+    scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    params, ids = _cases(quick, scenario.contact.damping)
+    return StudyCases(case, CaseList(params, ids), {"overrides": json.dumps(settings)})
+
+
 def run(
     out_dir: Path,
     *,
@@ -230,18 +241,17 @@ def run(
     from workbench.scenario_io import scenario_to_dict
     from workbench.studies.puma_force_gains_plots import plots
 
-    settings = {**STEP, **(overrides or {})}
-    scenario = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
-    cases, ids = _cases(quick, scenario.contact.damping)
+    spec = cases(quick, overrides)
+    scenario = get_scenario(SCENARIO).load(json.loads(spec.fixed["overrides"]))
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            case,
-            CaseList(cases, ids),
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed={"overrides": json.dumps(settings)},
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
         )
@@ -374,4 +384,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(29, 6),
+    cases=cases,
 )

@@ -41,7 +41,7 @@ from workbench.knot_error import reduction_factor, relative_deviation, small_ang
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.scenario_io import scenario_to_dict
 from workbench.studies.puma_knots_metrics import KNOT_GAP, KNOT_WIDTH, case_metrics
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "puma-knots"
@@ -100,6 +100,29 @@ def simulate_case(params: dict) -> CaseResult:
     return CaseResult(metrics, series)
 
 
+def _segments_and_groups(quick: bool) -> tuple[list[int], list[tuple[str, str, float]]]:
+    return (
+        QUICK_SEGMENTS if quick else SEGMENTS,
+        [g for g in GROUPS if not quick or g[0] in QUICK_GROUPS],
+    )
+
+
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """A case per (group, segment count); the coarsest case of each group checked first."""
+    segments, groups = _segments_and_groups(quick)
+    params, ids = [], []
+    for group, model, friction in groups:
+        for n in segments:
+            params.append({"group": group, "n": n, "model": model, "friction": friction})
+            ids.append(f"{group}_n{n:02d}")
+    for _, model, friction in groups:  # bad input fails here, before any worker starts
+        get_scenario(SCENARIO).check(
+            {**case_overrides(segments[0], model, friction), **(overrides or {})}
+        )
+    fixed = {"overrides": [[k, v] for k, v in (overrides or {}).items()]}
+    return StudyCases(simulate_case, CaseList(params, ids=ids), fixed)
+
+
 def run(
     out_dir: Path,
     *,
@@ -113,28 +136,17 @@ def run(
     """Runs the sweep and writes the study folder `out_dir` whole (or not at all)."""
     from workbench.studies.puma_knots_plots import plots
 
-    segments = QUICK_SEGMENTS if quick else SEGMENTS
-    groups = [g for g in GROUPS if not quick or g[0] in QUICK_GROUPS]
-    cases, ids = [], []
-    for group, model, friction in groups:
-        for n in segments:
-            cases.append({"group": group, "n": n, "model": model, "friction": friction})
-            ids.append(f"{group}_n{n:02d}")
-    fixed = {"overrides": [[k, v] for k, v in (overrides or {}).items()]}
-    # Bad input fails here, before any worker starts: the coarsest case of each group.
-    for _, model, friction in groups:
-        get_scenario(SCENARIO).check(
-            {**case_overrides(segments[0], model, friction), **(overrides or {})}
-        )
+    segments, groups = _segments_and_groups(quick)
+    spec = cases(quick, overrides)
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            simulate_case,
-            CaseList(cases, ids=ids),
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed=fixed,
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
             keep_series=True,
@@ -360,4 +372,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(169, 4),
+    cases=cases,
 )

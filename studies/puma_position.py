@@ -14,6 +14,7 @@ cut at each end, so the metrics exclude the approach and the transients at start
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,8 @@ from workbench.metrics import max_tracking_error, peak_abs, signal_stats, trimme
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
 from workbench.plotting import plot_joint_panels, plot_series
 from workbench.scenario_io import scenario_to_dict
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
+from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "puma-position"
 DESCRIPTION = "1.2.5: position control on the sphere and the zSurface (Fig. 1.12-1.15), claim C1"
@@ -44,6 +46,24 @@ NEARLY_CONSTANT = 0.10
 QUICK = {"path.hold_time": 0.2, "path.dwell_time": 0.1}
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """The study's three runs as sweep cases (each scenario checked and planned first)."""
+    params = []
+    for _, scenario_name, case_overrides in CASES:
+        settings = {**(QUICK if quick else {}), **case_overrides, **(overrides or {})}
+        get_scenario(scenario_name).check(settings)  # bad input fails here, not in a worker
+        params.append({"scenario": scenario_name, "overrides": json.dumps(settings)})
+    return StudyCases(simulate_case, CaseList(params, ids=[case for case, _, _ in CASES]))
+
+
+def simulate_case(params: dict) -> CaseResult:
+    """Sweep case: one run of `params["scenario"]` under `params["overrides"]` (JSON); its
+    series is every logged signal (`PumaRun.arrays`)."""
+    entry = get_scenario(params["scenario"])
+    run_, _ = entry.simulate(entry.load(json.loads(params["overrides"])), progress=False)
+    return CaseResult({"simulation_wall_time_s": run_.wall_time}, run_.arrays())
+
+
 def run(
     out_dir: Path,
     *,
@@ -54,19 +74,33 @@ def run(
     workers: int | None = None,
     dask: str | None = None,
 ) -> dict:
-    """Runs every case and writes the study folder `out_dir` whole (or not at all).
+    """Runs every case and writes the study folder `out_dir` whole (or not at all)."""
+    from workbench.diagrams.puma_massage import PumaRun
 
-    Its three runs go one after another in this process (the plots need the full runs), so
-    the sweep-engine options are accepted and unused.
-    """
-    del executor, workers, dask
-    cases = []
-    for case, scenario_name, case_overrides in CASES:
+    spec = cases(quick, overrides)
+    result = run_sweep(
+        spec.fn,
+        spec.space,
+        executor=executor,
+        workers=workers,
+        dask=dask,
+        progress=progress,
+        label=NAME,
+    )
+    result.raise_if_failed(NAME)
+    runs = []
+    for (case, scenario_name, _), record in zip(CASES, result.records, strict=True):
         entry = get_scenario(scenario_name)
-        settings = {**(QUICK if quick else {}), **case_overrides, **(overrides or {})}
-        scenario = entry.load(settings)
-        run_, _ = entry.simulate(scenario, progress=progress)
-        cases.append((case, scenario_name, scenario, run_))
+        scenario = entry.load(json.loads(record.params["overrides"]))
+        wall_time = record.metrics["simulation_wall_time_s"]
+        runs.append(
+            (
+                case,
+                scenario_name,
+                scenario,
+                PumaRun.from_arrays(record.series, entry.plan(scenario), wall_time),
+            )
+        )
 
     with atomic_directory(out_dir) as tmp:
         summary = {
@@ -76,7 +110,7 @@ def run(
             "cases": {},
             "provenance": provenance(),
         }
-        for case, scenario_name, scenario, r in cases:
+        for case, scenario_name, scenario, r in runs:
             csv_name = "timeseries.csv" if case == CASES[0][0] else f"timeseries_{case}.csv"
             write_csv(tmp / csv_name, r.columns())
             summary["cases"][case] = {
@@ -85,7 +119,7 @@ def run(
                 "metrics": case_metrics(r, scenario),
                 "timeseries": csv_name,
             }
-        _plots(tmp, cases)
+        _plots(tmp, runs)
         write_json(tmp / "summary.json", summary)
     return summary
 
@@ -227,4 +261,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(34, 33),
+    cases=cases,
 )

@@ -39,7 +39,7 @@ from workbench.contact.config import ContactConfig
 from workbench.contact.surfaces import SphereSurface, ZSurface
 from workbench.errors import bad_value
 from workbench.outputs import atomic_directory, provenance, write_csv, write_json
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "puma-tissue"
@@ -186,14 +186,8 @@ def run(
     depths = depth_max * DEPTH_FRACTIONS[quick]
     operating = OPERATING_DEPTHS[quick]
     cases = _cases(quick, thickness)
-    fixed = {
-        f"contact.{f.name}": getattr(config, f.name)
-        for f in dataclasses.fields(config)
-        if f.name not in ("model", "tissue_thickness")
-    }
-    fixed.update(depths=depths.tolist(), operating_depths=operating.tolist())
     with atomic_directory(out_dir) as tmp:
-        records = _sweep(tmp, cases, fixed, progress, executor, workers, dask)
+        records = _sweep(tmp, study_cases(quick, overrides), progress, executor, workers, dask)
         curves = {
             c: records[c].series["force_N"]
             for c, _ in cases
@@ -210,16 +204,31 @@ def run(
     return summary
 
 
-def _sweep(tmp: Path, cases, fixed: dict, progress, executor, workers, dask) -> dict:
+def study_cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """A case per curve, every contact field but the model and thickness fixed (checked)."""
+    config, thickness, depth_max = _base_config(overrides)
+    cases = _cases(quick, thickness)
+    fixed = {
+        f"contact.{f.name}": getattr(config, f.name)
+        for f in dataclasses.fields(config)
+        if f.name not in ("model", "tissue_thickness")
+    }
+    depths = depth_max * DEPTH_FRACTIONS[quick]
+    fixed.update(depths=depths.tolist(), operating_depths=OPERATING_DEPTHS[quick].tolist())
+    space = CaseList([p for _, p in cases], ids=[c for c, _ in cases])
+    return StudyCases(curve_case, space, fixed)
+
+
+def _sweep(tmp: Path, spec: StudyCases, progress, executor, workers, dask) -> dict:
     """Every curve on the sweep engine (into `tmp`/sweep): the records by case id."""
     sweep = run_sweep(
-        curve_case,
-        CaseList([p for _, p in cases], ids=[c for c, _ in cases]),
+        spec.fn,
+        spec.space,
         tmp / "sweep",
         executor=executor,
         workers=workers,
         dask=dask,
-        fixed=fixed,
+        fixed=spec.fixed,
         progress=progress,
         label=NAME,
     )
@@ -282,4 +291,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(59, 10),
+    cases=study_cases,
 )

@@ -30,7 +30,7 @@ from workbench.claims import Check, ClaimResult
 from workbench.outputs import atomic_directory, provenance, write_json
 from workbench.planning.tangent_arc import appendix2_radii
 from workbench.snake_metrics import KGF, inverse_dynamics_torques, peak_efforts
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "snake-links"
@@ -122,6 +122,16 @@ def _cases(quick: bool) -> tuple[list[dict], list[str]]:
     return cases, ids
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """A case per (link count, tunnel radius), the scenario checked first."""
+    from workbench.diagrams import get_scenario
+
+    settings = dict(overrides or {})
+    get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
+    params, ids = _cases(quick)
+    return StudyCases(case, CaseList(params, ids), {"overrides": json.dumps(settings)})
+
+
 def run(
     out_dir: Path,
     *,
@@ -136,18 +146,17 @@ def run(
     from workbench.scenario_io import scenario_to_dict
     from workbench.studies.snake_links_plots import plots
 
-    settings = dict(overrides or {})
-    base = get_scenario(SCENARIO).check(settings)  # bad input fails here, not in a worker
-    cases, ids = _cases(quick)
+    spec = cases(quick, overrides)
+    base = get_scenario(SCENARIO).load(dict(overrides or {}))
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            case,
-            CaseList(cases, ids),
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed={"overrides": json.dumps(settings)},
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
         )
@@ -324,4 +333,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(80, 5),
+    cases=cases,
 )

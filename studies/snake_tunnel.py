@@ -40,7 +40,7 @@ from workbench.snake_metrics import (
     step_continuity,
 )
 from workbench.studies.snake_tunnel_jumps import REFINE, jump_columns, jump_summary, plan_analysis
-from workbench.studies.study import Study
+from workbench.studies.study import Study, StudyCases
 from workbench.sweeps import CaseList, CaseResult, run_sweep
 
 NAME = "snake-tunnel"
@@ -209,6 +209,17 @@ def _scenario_dict(scenario) -> dict:
     return scenario_to_dict(scenario)
 
 
+def cases(quick: bool = False, overrides: dict | None = None) -> StudyCases:
+    """A case per (scale, start, gravity), each scenario loaded and planned first."""
+    settings = dict(overrides or {})
+    runs = _runs(quick)
+    for _, params in runs:  # bad input fails here, not in a worker
+        entry, scenario = _load(params, settings)
+        entry.plan(scenario)
+    space = CaseList([p for _, p in runs], [i for i, _ in runs])
+    return StudyCases(case, space, {"overrides": json.dumps(settings)})
+
+
 def run(
     out_dir: Path,
     *,
@@ -222,19 +233,16 @@ def run(
     from workbench.studies.snake_tunnel_plots import plot_peak_torques, plot_run
 
     settings = dict(overrides or {})
-    runs = _runs(quick)
-    for _, params in runs:  # bad input fails here, not in a worker
-        entry, scenario = _load(params, settings)
-        entry.plan(scenario)
+    spec = cases(quick, overrides)
     with atomic_directory(out_dir) as tmp:
         result = run_sweep(
-            case,
-            CaseList([p for _, p in runs], [i for i, _ in runs]),
+            spec.fn,
+            spec.space,
             tmp,
             executor=executor,
             workers=workers,
             dask=dask,
-            fixed={"overrides": json.dumps(settings)},
+            fixed=spec.fixed,
             progress=progress,
             label=NAME,
         )
@@ -484,4 +492,5 @@ STUDY = Study(
     run=run,
     claims=claims,
     typical_seconds=(67, 8),
+    cases=cases,
 )

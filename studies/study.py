@@ -2,9 +2,30 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+from workbench.sweeps.space import ParameterSpace
+
+
+@dataclass(frozen=True)
+class StudyCases:
+    """The simulations a study runs, as one `run_sweep(fn, space, fixed=fixed)` call.
+
+    A study declares them (`Study.cases`) apart from running them so that `reproduce` can
+    run every study's cases on one pool, longest first, and each study then finds its
+    cases in the case cache.
+
+    Attributes:
+        fn: the module-level case function `fn(params) -> CaseResult`.
+        space: the swept parameters (a ParameterSpace or a list of parameter dicts).
+        fixed: parameters every case gets unchanged (e.g. the study's overrides).
+    """
+
+    fn: Callable
+    space: ParameterSpace | Sequence[Mapping]
+    fixed: Mapping | None = None
 
 
 @dataclass(frozen=True)
@@ -22,6 +43,9 @@ class Study:
             (`workbench.sweeps.cache.use`), keyed by the case's params and the package's
             files: a case function must read nothing else that changes its result.
         claims: `summary -> list[ClaimResult]`, the dissertation's claims this study checks.
+        cases: `(quick, overrides) -> StudyCases`, the simulations `run` gives the sweep
+            engine (checked: bad input raises before any work), or None for a study that
+            simulates nothing.
         typical_seconds: (full, quick) wall time of a `reproduce` run on a 2-core machine,
             measured: what `reproduce` says to expect before it starts.
     """
@@ -33,10 +57,11 @@ class Study:
     run: Callable[..., dict]
     claims: Callable[[dict], list]
     typical_seconds: tuple[float, float] = (0.0, 0.0)
+    cases: Callable[..., StudyCases] | None = None
 
     def folder(self, out: Path) -> Path:
         """Where the study writes under a reports folder."""
         return Path(out) / self.name
 
 
-__all__ = ["Study"]
+__all__ = ["Study", "StudyCases"]

@@ -458,3 +458,26 @@ def test_an_edit_of_one_study_recomputes_that_study_only(tmp_path, capsys, user_
     puma, mango = run_both("second")
     assert puma.endswith("(2 of 2 cases from the cache)")
     assert "from the cache" not in mango
+
+
+def test_reproduce_runs_declared_cases_once_on_one_pool_and_fresh_once_more(
+    tmp_path, monkeypatch, capsys, user_cache
+):
+    from workbench.studies import StudyCases
+
+    plain = _fake_study(tmp_path)
+    calls = str(tmp_path / "calls.txt")
+
+    def declared(quick, overrides):
+        return StudyCases(counted, Grid(k=list(range(N))), {"calls": calls})
+
+    study = Study("fake", "cheap cases", 1, (), plain.run, plain.claims, (1.0, 1.0), declared)
+    monkeypatch.setattr(workbench.studies, "studies", lambda: {"fake": study})
+    out = str(tmp_path / "reports")
+    assert main(["reproduce", "--out", out]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert "reproduce: 5 cases of 1 study, 0 from the cache, 5 run on one pool" in lines[1]
+    assert [x for x in lines if "done in" in x][0].endswith("(5 of 5 cases from the cache)")
+    assert sorted(_calls(tmp_path / "calls.txt")) == list(range(N))  # each case once
+    assert main(["reproduce", "--out", out, "--fresh"]) == 0
+    assert sorted(_calls(tmp_path / "calls.txt")) == sorted(list(range(N)) * 2)

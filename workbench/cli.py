@@ -449,6 +449,7 @@ def _cmd_reproduce(args) -> int:
     from workbench.outputs import provenance
     from workbench.report import claims_data, publish, render_report, write_text_atomic
     from workbench.studies import studies
+    from workbench.sweeps import cache as cache_module
 
     results, failures, done = [], {}, {}
     _check_out_dir(args.out)
@@ -466,6 +467,7 @@ def _cmd_reproduce(args) -> int:
             flush=True,
         )
     begin = time.perf_counter()
+    prefetched = set() if args.report_only else _prefetch_cases(registry, args, executor)
     for k, (name, study) in enumerate(registry.items()):
         left = sum(expected[k:])
         print(
@@ -476,8 +478,9 @@ def _cmd_reproduce(args) -> int:
         try:
             if args.report_only:
                 summary = _read_summary(args.out / name)
-            else:
-                with _case_cache(args) as cache:
+            else:  # prefetched cases are in the cache now, fresh ones too: read them
+                fresh = args.fresh and name not in prefetched
+                with cache_module.use(cache_module.CaseCache.default(), fresh=fresh) as cache:
                     summary = study.run(args.out / name, quick=args.quick, **executor)
                 note = _from_cache(cache)
         except WorkbenchInputError:
@@ -499,6 +502,48 @@ def _cmd_reproduce(args) -> int:
         print(f"reproduce: published {args.publish}")
     print(f"reproduce: wrote {args.out / 'REPORT.md'} after {_clock(time.perf_counter() - begin)}")
     return 1 if failures else 0
+
+
+def _prefetch_cases(registry: dict, args, executor: dict) -> set[str]:
+    """Every study's cases on one pool, costliest first, into the case cache (see
+    `workbench.sweeps.prefetch`); the names of the studies prefetched. A study whose cases
+    cannot be declared is left to fail in its own turn."""
+    from workbench.sweeps import cache as cache_module
+    from workbench.sweeps import prefetch
+    from workbench.sweeps.engine import declared_cases
+
+    start, jobs = time.perf_counter(), {}
+    for name, study in registry.items():
+        if study.cases is None:
+            continue
+        try:
+            spec = study.cases(args.quick, None)
+        except WorkbenchInputError:
+            raise
+        except Exception:  # noqa: BLE001 — reported when the study runs
+            continue
+        count = len(declared_cases(spec.fn, spec.space, spec.fixed))
+        cost = study.typical_seconds[1 if args.quick else 0] / count
+        jobs[name] = prefetch.Job(spec.fn, spec.space, spec.fixed, cost)
+    if not jobs:
+        return set()
+    cache = cache_module.CaseCache.default()
+    report = prefetch.prefetch(
+        list(jobs.values()),
+        cache,
+        fresh=args.fresh,
+        label="reproduce: cases",
+        progress=None,
+        **executor,
+    )
+    print(
+        f"reproduce: {report.cases} cases of {len(jobs)} "
+        f"{'study' if len(jobs) == 1 else 'studies'}, {report.cached} from the "
+        f"cache, {report.ran} run on one pool ({report.failed} failed) in "
+        f"{_clock(time.perf_counter() - start)}",
+        flush=True,
+    )
+    return set(jobs)
 
 
 def _check_publish(args) -> None:

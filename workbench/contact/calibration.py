@@ -28,8 +28,15 @@ k_p = c and τ = k/c exactly (see `materials`).
 tool held at a depth, with either model, with or without bone.
 """
 
+import contextlib
 import functools
+import hashlib
+import importlib.metadata
+import json
+import math
+import os
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import HydroelasticContactRepresentation, Sphere
@@ -138,6 +145,62 @@ _MESH_FIELDS = (
 
 @functools.lru_cache(maxsize=64)
 def _cached_hydroelastic_shape(
+    surface: Surface, tool_radius: float, depth: float, mesh_fields: tuple
+) -> tuple[float, float]:
+    """The shape from the calibration cache on disk, else measured and stored there: a
+    sweep's every hydroelastic case needs it, and measuring it builds the tissue mesh a second
+    time (the zSurface slab: ~15 s)."""
+    path = _shape_cache_path(surface, tool_radius, depth, mesh_fields)
+    stored = _read_shape(path)
+    if stored is not None:
+        return stored
+    shape = _measure_hydroelastic_shape(surface, tool_radius, depth, mesh_fields)
+    _write_shape(path, shape)
+    return shape
+
+
+def _shape_cache_path(surface, tool_radius: float, depth: float, mesh_fields: tuple) -> Path:
+    """The file of one shape, named by everything that could change it: the inputs, Drake's
+    version and the workbench's source (any edit recalibrates)."""
+    from workbench.contact.meshes import cache_directory
+    from workbench.sweeps.cache import code_digest
+
+    material = repr((surface, tool_radius, depth, mesh_fields, _drake_version(), code_digest()))
+    key = hashlib.sha256(material.encode("utf-8")).hexdigest()
+    return cache_directory("calibration") / f"{key}.json"
+
+
+def _drake_version() -> str:
+    return importlib.metadata.version("drake")
+
+
+def _read_shape(path: Path) -> tuple[float, float] | None:
+    """The stored (F/E, K/E), or None when there is none or it is not a well-formed entry of
+    this key (it is then recomputed, never trusted)."""
+    try:
+        entry = json.loads(path.read_text(encoding="utf-8"))
+        shape = (entry["force_per_modulus"], entry["stiffness_per_modulus"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    ok = entry.get("key") == path.stem and all(
+        type(v) is float and math.isfinite(v) and v > 0.0 for v in shape
+    )
+    return shape if ok else None
+
+
+def _write_shape(path: Path, shape: tuple[float, float]) -> None:
+    """Stores the shape atomically; a cache that cannot be written only costs time."""
+    entry = {"key": path.stem, "force_per_modulus": shape[0], "stiffness_per_modulus": shape[1]}
+    temp = path.with_name(f".{path.stem}.{os.getpid()}.tmp")
+    try:
+        temp.write_text(json.dumps(entry), encoding="utf-8")
+        os.replace(temp, path)
+    except OSError:
+        with contextlib.suppress(OSError):
+            temp.unlink()
+
+
+def _measure_hydroelastic_shape(
     surface: Surface, tool_radius: float, depth: float, mesh_fields: tuple
 ) -> tuple[float, float]:
     config = ContactConfig(model="hydroelastic", **dict(zip(_MESH_FIELDS, mesh_fields)))

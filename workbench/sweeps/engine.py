@@ -45,6 +45,7 @@ from workbench.sweeps.results import (
     write_series_csv,
 )
 from workbench.sweeps.space import (
+    Case,
     CaseList,
     ParameterSpace,
     check_name,
@@ -96,21 +97,8 @@ def run_sweep(
         fresh: recompute every case and overwrite its entry; None (default): as `use` set it
             when `cache` is the default, else False.
     """
-    _check_importable(fn)
     space = _as_space(space)
-    cases = space.cases()
-    if not cases:
-        raise bad_value("space", space, "at least one case")
-    if fixed is not None and not isinstance(fixed, Mapping):
-        raise bad_value("fixed", fixed, "a dict of parameter name → value, or None")
-    if fixed:
-        fixed = dict(fixed)
-        for name, value in fixed.items():
-            check_name(name)
-            check_value(name, value)
-            if name in space.names:
-                raise bad_value(name, value, "a parameter that is either fixed or swept, not both")
-        cases = [type(c)(c.index, c.id, {**c.params, **fixed}) for c in cases]
+    cases = declared_cases(fn, space, fixed)
     param_names = tuple(space.names) + tuple(fixed or ())
     cache, fresh = case_cache.resolve(cache, fresh)
     runner = make_executor(
@@ -167,6 +155,29 @@ def run_sweep(
         write_cases_csv(out_dir / "cases.csv", result)
         _write_errors(out_dir / "errors.txt", result)
     return result
+
+
+def declared_cases(
+    fn: Callable, space: ParameterSpace | Sequence[Mapping], fixed: Mapping | None = None
+) -> list[Case]:
+    """The cases `run_sweep(fn, space, fixed=fixed)` runs, each with the fixed parameters
+    merged into its own (checked: raises naming a bad function, space or parameter)."""
+    _check_importable(fn)
+    space = _as_space(space)
+    cases = space.cases()
+    if not cases:
+        raise bad_value("space", space, "at least one case")
+    if fixed is not None and not isinstance(fixed, Mapping):
+        raise bad_value("fixed", fixed, "a dict of parameter name → value, or None")
+    if fixed:
+        fixed = dict(fixed)
+        for name, value in fixed.items():
+            check_name(name)
+            check_value(name, value)
+            if name in space.names:
+                raise bad_value(name, value, "a parameter that is either fixed or swept, not both")
+        cases = [type(c)(c.index, c.id, {**c.params, **fixed}) for c in cases]
+    return cases
 
 
 def make_executor(

@@ -174,6 +174,19 @@ def _plain_series(series) -> dict | None:
     return columns
 
 
+def series_array(series: dict, name: str) -> np.ndarray:
+    """The array `name` of a case's series as the case returned it: a 1-D column as is, the
+    columns `name_0` … `name_{k-1}` that an (N, k) array became stacked back into (N, k)."""
+    if name in series:
+        return np.asarray(series[name])
+    columns = []
+    while f"{name}_{len(columns)}" in series:
+        columns.append(series[f"{name}_{len(columns)}"])
+    if not columns:
+        raise KeyError(f"series has no column {name!r} nor {name}_0, …")
+    return np.column_stack(columns)
+
+
 @dataclass
 class CaseRecord:
     """One case's outcome, as the main process keeps it."""
