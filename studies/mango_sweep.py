@@ -70,7 +70,7 @@ def case(params: dict) -> CaseResult:
     )
     entry = get_scenario(SCENARIO)
     scenario = entry.load(overrides)
-    run, _ = entry.simulate(scenario)
+    run, _ = entry.simulate(scenario, progress=False)
     moving = (run.t >= scenario.path.start_time) & (run.t <= scenario.move_end)
     tracking = pose_tracking_error(run.box_pose[moving], run.box_pose_planned[moving])
     f = run.grasp_forces[:, 1:]

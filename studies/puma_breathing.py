@@ -51,7 +51,7 @@ def case(params: dict) -> CaseResult:
         }
     )
     scenario = entry.load(overrides)
-    run, _ = entry.simulate(scenario)
+    run, _ = entry.simulate(scenario, progress=False)
     metrics = force_tracking(
         run.t, run.contact[:, 4], scenario.force_control.desired_force, run.plan.traverse_window
     )

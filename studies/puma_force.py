@@ -54,7 +54,7 @@ def case(params: dict) -> CaseResult:
     overrides["contact.model"] = params["contact_model"]
     overrides["force_control.enabled"] = params["mode"] == "position_force"
     scenario = entry.load(overrides)
-    run, _ = entry.simulate(scenario)
+    run, _ = entry.simulate(scenario, progress=False)
     window = run.plan.traverse_window
     f_d = scenario.force_control.desired_force
     in_window = (run.t >= window[0]) & (run.t <= window[1])

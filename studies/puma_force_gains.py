@@ -166,7 +166,7 @@ def case(params: dict) -> CaseResult:
     t_switch = scenario.force_control.switch_time
     overrides.update({"duration": t_switch + record, "path.dwell_time": t_switch + record})
     scenario = entry.load(overrides)
-    run, _ = entry.simulate(scenario)
+    run, _ = entry.simulate(scenario, progress=False)
     f_n = run.contact[:, 4]
     # The law acts from the first step after the scheduled time; F_n there is still the
     # position-mode force, the step's start.

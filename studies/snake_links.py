@@ -91,7 +91,8 @@ def case(params: dict) -> CaseResult:
         metrics[f"peak_{gravity}_carriage_N"] = max(peaks[k]["N"] for k in names[:2])
     if params.get("simulate"):
         for gravity in GRAVITIES:
-            run, _ = entry.simulate(entry.load({**overrides, "gravity_direction": gravity}))
+            scenario = entry.load({**overrides, "gravity_direction": gravity})
+            run, _ = entry.simulate(scenario, progress=False)
             stepped = run.t > 0
             revolute = np.abs(run.torque[stepped, 2:]).max()
             metrics[f"sim_peak_{gravity}_N_m"] = float(revolute)

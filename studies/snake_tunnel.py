@@ -82,7 +82,7 @@ def _load(params: dict, overrides: dict):
 def case(params: dict) -> CaseResult:
     """One run; module-level so sweep workers can import it."""
     entry, scenario = _load(params, json.loads(params["overrides"]))
-    run, built = entry.simulate(scenario)
+    run, built = entry.simulate(scenario, progress=False)
     plan = built.plan
     names = run.joint_names
     control = built.controllers.control_plant

@@ -63,9 +63,12 @@ def test_the_command_exits_1_with_one_line_naming_the_failed_cases(tmp_path, mon
     monkeypatch.setattr(puma_force, "case", position_mode_fails)
     monkeypatch.setattr(engine, "make_executor", lambda *a, **k: SerialExecutor())
     code = main(["study", "puma-force", "--quick", "--out", str(tmp_path)])
-    err = capsys.readouterr().err.strip()
-    assert code == 1 and len(err.splitlines()) == 1
-    assert err.startswith("workbench: incomplete: puma-force: 2 cases: 1 ok, 1 error; failed: ")
+    # Progress lines come every 10 s off a terminal (a loaded machine may take that long).
+    lines = [x for x in capsys.readouterr().err.splitlines() if "ETA" not in x]
+    assert code == 1 and len(lines) == 1, lines
+    assert lines[0].startswith(
+        "workbench: incomplete: puma-force: 2 cases: 1 ok, 1 error; failed: "
+    )
     # reproduce --report-only reports the incomplete study as failed, not as a crash
     code = main(["reproduce", "--report-only", "--out", str(tmp_path)])
     assert code == 2  # the other studies have no summary.json: the one-line input error

@@ -447,7 +447,7 @@ def case(params: dict) -> CaseResult:
     if duration is not None:
         overrides["duration"] = duration
     scenario = entry.load(typed_overrides(entry.schema, overrides))
-    run, _ = entry.simulate(scenario)
+    run, _ = entry.simulate(scenario, progress=False)
     metrics = flatten_metrics(entry.chapter.metrics(run, scenario))
     return CaseResult(metrics=metrics, series=run.columns())
 
