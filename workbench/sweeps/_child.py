@@ -21,6 +21,7 @@ import threading
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 
+from workbench.sweeps.allocator import worker_environment
 from workbench.sweeps.results import died_record, run_case
 
 # Bootstrap run by `python -c`: read sys.path first (plain list), then import the loop.
@@ -61,6 +62,7 @@ class ChildProcess:
             [sys.executable, "-c", _BOOTSTRAP, str(down_r), str(up_w)],
             pass_fds=(down_r, up_w),
             stdin=subprocess.DEVNULL,
+            env={**os.environ, **worker_environment()},
         )
         os.close(down_r)
         os.close(up_w)

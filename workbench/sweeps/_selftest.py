@@ -75,6 +75,15 @@ def counted(params: dict) -> CaseResult:
     )
 
 
+def environment(params: dict) -> dict:
+    """The worker's allocator variables ("" where unset) and its pid."""
+    return {
+        "ld_preload": os.environ.get("LD_PRELOAD", ""),
+        "glibc_tunables": os.environ.get("GLIBC_TUNABLES", ""),
+        "pid": os.getpid(),
+    }
+
+
 def worker_pid(params: dict) -> dict:
     """The id of the process that ran the case."""
     time.sleep(0.01)

@@ -32,6 +32,7 @@ from multiprocessing.connection import wait
 
 from workbench.errors import WorkbenchInputError, bad_value
 from workbench.sweeps._child import close_children, run_in_child
+from workbench.sweeps.allocator import for_workers
 from workbench.sweeps.results import died_record, run_case
 from workbench.sweeps.space import Case
 
@@ -115,7 +116,8 @@ class _Slot:
     def start(cls, ctx, fn: Callable, max_tasks: int | None) -> _Slot:
         parent, child = ctx.Pipe()
         process = ctx.Process(target=_worker_main, args=(fn, child, max_tasks), daemon=True)
-        process.start()
+        with for_workers():  # the allocator a Drake step wants (see `allocator`)
+            process.start()
         child.close()
         return cls(process, parent, max_tasks)
 
