@@ -47,8 +47,11 @@ def speed_figures(duration: float, full_wall: float, bare_wall: float) -> dict:
 
 
 def in_fresh_process(fn: Callable, *args):
-    """fn(*args) in a new spawned interpreter (a module-level fn), for a clean peak RSS."""
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
+    """fn(*args) in a new spawned interpreter (a module-level fn), for a clean peak RSS, on
+    the allocator sweep workers get (`workbench.sweeps.allocator`)."""
+    from workbench.sweeps.allocator import for_workers
+
+    with for_workers(), multiprocessing.get_context("spawn").Pool(1) as pool:
         return pool.apply(fn, args)
 
 
@@ -56,7 +59,9 @@ def write_results(filename: str, data: dict) -> Path:
     """Writes `data` to benchmarks/results/`filename` with the studies' JSON writer (numpy
     values as plain numbers) and says where."""
     from workbench.outputs import write_json
+    from workbench.sweeps.allocator import worker_environment
 
+    data = {**data, "worker_allocator": worker_environment() or "the system's"}
     RESULTS.mkdir(exist_ok=True)
     out = RESULTS / filename
     write_json(out, data)

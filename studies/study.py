@@ -46,8 +46,9 @@ class Study:
         cases: `(quick, overrides) -> StudyCases`, the simulations `run` gives the sweep
             engine (checked: bad input raises before any work), or None for a study that
             simulates nothing.
-        typical_seconds: (full, quick) wall time of a `reproduce` run on a 2-core machine,
-            measured: what `reproduce` says to expect before it starts.
+        typical_seconds: (full, quick) wall time of the study run alone on a 2-core
+            machine, measured: what `reproduce` says to expect before it starts, and,
+            divided among its cases, the cost by which it orders the one pool.
     """
 
     name: str
