@@ -186,3 +186,12 @@ def test_a_prefetched_study_takes_every_case_from_the_cache_with_the_same_summar
     for name in ("timeseries.csv", "timeseries_ideal_lifted.csv"):
         own_text = (tmp_path / "own" / name).read_text()
         assert own_text == (tmp_path / "prefetched" / name).read_text()
+
+
+def test_a_cache_that_cannot_be_written_costs_one_warning_not_the_cases(tmp_path):
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    with pytest.warns(RuntimeWarning, match="could not store"):
+        report = prefetch(_jobs(tmp_path), cache.CaseCache(blocked), executor="serial")
+    assert (report.ran, report.failed) == (5, 0)
+    assert sorted(_calls(tmp_path / "calls.txt")) == [0, 1, 2]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from workbench.progress import Progress
 from workbench.sweeps.cache import CaseCache
-from workbench.sweeps.engine import declared_cases, make_executor
+from workbench.sweeps.engine import _store, declared_cases, make_executor
 from workbench.sweeps.results import make_record
 from workbench.sweeps.space import Case, ParameterSpace
 
@@ -94,10 +94,10 @@ def prefetch(
             for done, raw in enumerate(runner.run(run_named, tasks), start=1):
                 _, case, _, key, _ = queue[raw["index"]]
                 record = make_record(case, raw)
-                if record.ok:
-                    cache.store(key, record)
-                else:
+                if not record.ok:
                     failed += 1
+                elif cache is not None:  # None once a store failed (one warning, as sweeps do)
+                    cache = _store(cache, key, record)
                 bar.update(done)
         finally:
             bar.close()
