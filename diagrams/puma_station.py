@@ -88,7 +88,7 @@ def MakePumaStation(scenario: PumaScenario) -> PumaStation:
         _AddBreathingBody(plant, plan, surface) if scenario.breathing.amplitude > 0 else None
     )
     tissue_body = breathing.child_body() if breathing is not None else None
-    AddTissue(plant, surface, scenario.contact, body=tissue_body)
+    AddTissue(plant, surface, scenario.contact, body=tissue_body, near=plan.p_WTip)
     AddToolSphereContact(
         plant,
         puma.tool_body,

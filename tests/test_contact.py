@@ -18,6 +18,7 @@ from workbench.contact.calibration import (
 from workbench.contact.config import ContactConfig
 from workbench.contact.meshes import (
     boundary_vertex_mask,
+    slab_region,
     slab_vertices_and_tetrahedra,
     zsurface_slab_vtk,
 )
@@ -162,6 +163,63 @@ def test_zsurface_slab_loads_as_compliant_volume_mesh_with_interior_vertices():
     assert isinstance(mesh, VolumeMesh)  # compliant: Drake keeps a tetrahedral mesh
     assert (mesh.num_vertices(), mesh.num_elements()) == (len(vertices), len(tets))
     assert min(mesh.CalcTetrahedronVolume(e) for e in range(mesh.num_elements())) > 0.0
+
+
+# A larger piece of the zSurface, coarsely meshed, and a section across it: the slab under
+# the section is a small part of the whole.
+Z_WIDE = ZSurface(x_min=-0.3, x_max=0.3, y_min=0.2, y_max=0.8)
+SECTION = np.column_stack([np.zeros(5), np.linspace(0.45, 0.56, 5)])
+
+
+def test_a_slab_piece_is_the_whole_slabs_cells_around_the_path():
+    spacing = 0.02
+    region = slab_region(Z_WIDE, SECTION, margin=0.05)
+    assert region == pytest.approx((-0.05, 0.05, 0.4, 0.61))
+    whole, whole_tets = slab_vertices_and_tetrahedra(Z_WIDE, 0.04, spacing)
+    piece, piece_tets = slab_vertices_and_tetrahedra(Z_WIDE, 0.04, spacing, region=region)
+    assert len(piece_tets) == 12 * 6 * 11 < len(whole_tets) / 5  # cells meeting the region
+    # The same vertices, bit for bit: the piece's pressure is the whole slab's inside it.
+    assert {tuple(v) for v in piece} <= {tuple(v) for v in whole}
+    low, high = piece.min(axis=0), piece.max(axis=0)
+    assert low[0] <= region[0] and high[0] >= region[1]
+    assert low[1] <= region[2] and high[1] >= region[3]
+    centre = Z_WIDE.reference_contact()[0]  # the calibration's point is on the piece
+    assert low[0] <= centre[0] <= high[0] and low[1] <= centre[1] <= high[1]
+    assert zsurface_slab_vtk(Z_WIDE, 0.04, spacing, region=region) != zsurface_slab_vtk(
+        Z_WIDE, 0.04, spacing
+    )
+
+
+@pytest.mark.parametrize("at", [(0.0, 0.45), (0.0, 0.56), (0.01, 0.5)])
+def test_a_slab_piece_gives_the_whole_slabs_force_where_the_tool_goes(at):
+    """Calibrated on the piece (E scales with its largest depth H), the force anywhere on the
+    path is the whole slab's to round-off, at the operating depth and past it; a piece cut
+    too close to the path (a margin of one cell) is not."""
+    config = ContactConfig(slab_spacing=0.02)
+    margin = TOOL_RADIUS + 2 * config.slab_spacing + config.default_slab_thickness
+    region = slab_region(Z_WIDE, SECTION, margin)
+    for depth in (0.002, 0.005):
+        whole = static_normal_force(Z_WIDE, config, depth, at=at)
+        piece = static_normal_force(Z_WIDE, config, depth, at=at, region=region)
+        assert piece == pytest.approx(whole, rel=1e-10)
+    tight = slab_region(Z_WIDE, SECTION, config.slab_spacing)
+    cut = static_normal_force(Z_WIDE, config, 0.005, at=at, region=tight)
+    assert cut != pytest.approx(whole, rel=1e-3)
+
+
+def test_tissue_is_meshed_around_the_path_except_over_bone():
+    def tissue_elements(config, near):
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlant(_plant_config(), builder)
+        handles = AddTissue(plant, Z_WIDE, config, near=near)
+        plant.Finalize()
+        return scene_graph.model_inspector().maybe_get_hydroelastic_mesh(handles.tissue)
+
+    config = ContactConfig(slab_spacing=0.02)
+    whole = tissue_elements(config, None).num_elements()
+    assert tissue_elements(config, SECTION).num_elements() < whole / 2
+    bone = ContactConfig(slab_spacing=0.02, tissue_thickness=0.004)
+    assert tissue_elements(bone, SECTION).num_elements() == whole
 
 
 def test_kelvin_voigt_on_zsurface_is_refused():

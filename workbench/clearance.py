@@ -170,32 +170,41 @@ class ContactForceMonitor(LeafSystem):
         state.get_mutable_vector(self._max).SetAtIndex(0, max(previous, now))
 
 
-def _point_segment(p, a, b):
-    ab = b - a
-    t = np.clip(np.sum((p - a) * ab, axis=-1) / np.sum(ab * ab, axis=-1), 0.0, 1.0)
-    return np.linalg.norm(p - a - t[..., None] * ab, axis=-1)
+def _point_segment(px, py, ax, ay, bx, by):
+    abx, aby = bx - ax, by - ay
+    dx, dy = px - ax, py - ay
+    t = np.clip((dx * abx + dy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
+    ex, ey = dx - t * abx, dy - t * aby
+    return np.sqrt(ex * ex + ey * ey)
 
 
-def _cross(u, v):
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+def _cross(ux, uy, vx, vy):
+    return ux * vy - uy * vx
 
 
 def centerline_clearance(joints: np.ndarray, walls: list[np.ndarray]) -> np.ndarray:
     """Least planar distance between any link centre line (consecutive joints) and any wall
     polyline segment, per sample: joints (T, n + 1, 2) → (T,) [m]; 0 where they cross."""
     segments = [np.asarray(w, float) for w in walls]
-    a = np.concatenate([w[:-1] for w in segments])[None, None]
-    b = np.concatenate([w[1:] for w in segments])[None, None]
-    p, q = joints[:, :-1, None, :], joints[:, 1:, None, :]
-    crossing = (_cross(q - p, a - p) * _cross(q - p, b - p) < 0) & (
-        _cross(b - a, p - a) * _cross(b - a, q - a) < 0
+    a = np.concatenate([w[:-1] for w in segments])
+    b = np.concatenate([w[1:] for w in segments])
+    # x and y as arrays of their own, (T, n, S) by broadcasting: numpy is several times
+    # faster on these than on (…, 2) arrays reduced over their short last axis.
+    ax, ay, bx, by = (c[None, None, :] for c in (a[:, 0], a[:, 1], b[:, 0], b[:, 1]))
+    joints = np.asarray(joints, float)
+    px, py = joints[:, :-1, 0, None], joints[:, :-1, 1, None]
+    qx, qy = joints[:, 1:, 0, None], joints[:, 1:, 1, None]
+    ux, uy = qx - px, qy - py
+    wx, wy = bx - ax, by - ay
+    crossing = (_cross(ux, uy, ax - px, ay - py) * _cross(ux, uy, bx - px, by - py) < 0) & (
+        _cross(wx, wy, px - ax, py - ay) * _cross(wx, wy, qx - ax, qy - ay) < 0
     )
     nearest = np.minimum.reduce(
         [
-            _point_segment(p, a, b),
-            _point_segment(q, a, b),
-            _point_segment(a, p, q),
-            _point_segment(b, p, q),
+            _point_segment(px, py, ax, ay, bx, by),
+            _point_segment(qx, qy, ax, ay, bx, by),
+            _point_segment(ax, ay, px, py, qx, qy),
+            _point_segment(bx, by, px, py, qx, qy),
         ]
     )
     return np.where(crossing, 0.0, nearest).min(axis=(1, 2))

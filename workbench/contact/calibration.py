@@ -53,6 +53,7 @@ from workbench.contact.materials import (
     tissue_shape,
     tool_properties,
 )
+from workbench.contact.meshes import Region
 from workbench.contact.surfaces import Surface
 from workbench.errors import bad_value
 
@@ -125,10 +126,17 @@ def _build_probe(
 
 
 def _hydroelastic_shape(
-    surface: Surface, tool_radius: float, depth: float, config: ContactConfig
+    surface: Surface,
+    tool_radius: float,
+    depth: float,
+    config: ContactConfig,
+    region: Region | None = None,
 ) -> tuple[float, float]:
-    """(F/E [m²], K/E [m]) of the tissue alone at `depth`, from Drake's contact surfaces."""
+    """(F/E [m²], K/E [m]) of the tissue alone at `depth`, from Drake's contact surfaces;
+    a zSurface slab meshed over `region` only, if given (the tissue's own)."""
     mesh_fields = tuple(getattr(config, name) for name in _MESH_FIELDS)
+    if region is not None:
+        mesh_fields += (tuple(float(v) for v in region),)
     return _cached_hydroelastic_shape(surface, float(tool_radius), float(depth), mesh_fields)
 
 
@@ -204,7 +212,8 @@ def _measure_hydroelastic_shape(
     surface: Surface, tool_radius: float, depth: float, mesh_fields: tuple
 ) -> tuple[float, float]:
     config = ContactConfig(model="hydroelastic", **dict(zip(_MESH_FIELDS, mesh_fields)))
-    tissue = tissue_shape(surface, config)
+    region = mesh_fields[len(_MESH_FIELDS)] if len(mesh_fields) > len(_MESH_FIELDS) else None
+    tissue = tissue_shape(surface, config, region)
 
     def register(plant):
         plant.RegisterCollisionGeometry(
@@ -242,6 +251,7 @@ def calibrate_hydroelastic_modulus(
     depth: float,
     stiffness: float,
     config: ContactConfig | None = None,
+    region: Region | None = None,
 ) -> float:
     """Hydroelastic modulus E [Pa] whose static normal force at `depth` [m] is stiffness·depth.
 
@@ -252,9 +262,10 @@ def calibrate_hydroelastic_modulus(
         depth: penetration Δz of the tool along the normal [m] (config.operating_depth).
         stiffness: c of law (9) [N/m].
         config: mesh resolution hints and tissue thickness (default ContactConfig()).
+        region: the zSurface slab's region, as the tissue is registered (`AddTissue`).
     """
     config = ContactConfig() if config is None else config
-    force_per_modulus, _ = _hydroelastic_shape(surface, tool_radius, depth, config)
+    force_per_modulus, _ = _hydroelastic_shape(surface, tool_radius, depth, config, region)
     return stiffness * depth / force_per_modulus
 
 
@@ -265,6 +276,7 @@ def calibrate_hydroelastic_relaxation_time(
     stiffness: float,
     damping: float,
     config: ContactConfig | None = None,
+    region: Region | None = None,
 ) -> float:
     """Tissue relaxation time τ [s] giving normal damping `damping` [N·s/m] at `depth` [m].
 
@@ -273,23 +285,27 @@ def calibrate_hydroelastic_relaxation_time(
     """
     config = ContactConfig() if config is None else config
     force_per_modulus, stiffness_per_modulus = _hydroelastic_shape(
-        surface, tool_radius, depth, config
+        surface, tool_radius, depth, config, region
     )
     modulus = stiffness * depth / force_per_modulus
     return damping / (stiffness_per_modulus * modulus)
 
 
 def contact_parameters(
-    surface: Surface, config: ContactConfig, tool_radius: float = TOOL_SPHERE_RADIUS
+    surface: Surface,
+    config: ContactConfig,
+    tool_radius: float = TOOL_SPHERE_RADIUS,
+    region: Region | None = None,
 ) -> ContactParameters:
-    """Tissue modulus and relaxation time that realise `config` in Drake (see module doc)."""
+    """Tissue modulus and relaxation time that realise `config` in Drake (see module doc),
+    for a zSurface slab meshed over `region` only, if given."""
     config.validate(surface)
     if config.model == "kelvin_voigt":
         return ContactParameters(None, config.damping / config.stiffness)
     args = (surface, tool_radius, config.operating_depth, config.stiffness)
     return ContactParameters(
-        calibrate_hydroelastic_modulus(*args, config),
-        calibrate_hydroelastic_relaxation_time(*args, config.damping, config),
+        calibrate_hydroelastic_modulus(*args, config, region),
+        calibrate_hydroelastic_relaxation_time(*args, config.damping, config, region),
     )
 
 
@@ -301,6 +317,7 @@ def static_normal_force(
     tool_radius: float = TOOL_SPHERE_RADIUS,
     at: tuple | None = None,
     include_friction: bool = False,
+    region: Region | None = None,
 ) -> float:
     """Normal force [N] on a still tool sphere held `depth` [m] deep, from the plant's contact
     results under SAP: tissue and bone (if any) as AddTissue registers them.
@@ -312,10 +329,12 @@ def static_normal_force(
             result is the normal law itself. With friction, SAP's stiction on the tilted
             faces of a hydroelastic patch takes part of the load along the normal
             (−4.4 % at f = 0.25 on the sphere from rest); point contact is unaffected.
+        region: the zSurface slab meshed over this region only, as `AddTissue(near=…)`
+            registers it (calibrated on it).
     """
     if not include_friction:
         config = replace(config, friction=0.0)
-    parameters = contact_parameters(surface, config, tool_radius)
+    parameters = contact_parameters(surface, config, tool_radius, region)
 
     def register(plant):
         RegisterSoftCollision(
@@ -324,6 +343,7 @@ def static_normal_force(
             config,
             modulus=parameters.modulus,
             relaxation_time=parameters.relaxation_time,
+            region=region,
         )
 
     probe = _build_probe(surface, config, tool_radius, depth, register, at)

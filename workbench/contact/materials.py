@@ -29,7 +29,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction
 
 from workbench.contact.config import ContactConfig
-from workbench.contact.meshes import zsurface_slab_vtk
+from workbench.contact.meshes import Region, zsurface_slab_vtk
 from workbench.contact.surfaces import SphereSurface, Surface
 from workbench.errors import WorkbenchInputError, bad_value
 
@@ -107,8 +107,11 @@ class SoftShape:
     gradient_per_modulus: float
 
 
-def tissue_shape(surface: Surface, config: ContactConfig) -> SoftShape:
-    """The tissue body: the full sphere, or the zSurface slab (see `meshes`)."""
+def tissue_shape(
+    surface: Surface, config: ContactConfig, region: Region | None = None
+) -> SoftShape:
+    """The tissue body: the full sphere, or the zSurface slab (see `meshes`), only over
+    `region` if one is given (`meshes.slab_region`)."""
     if isinstance(surface, SphereSurface):
         return SoftShape(Sphere(surface.radius), RigidTransform(surface.p_WC), 1.0 / surface.radius)
     if config.model != "hydroelastic":
@@ -120,11 +123,13 @@ def tissue_shape(surface: Surface, config: ContactConfig) -> SoftShape:
         if config.tissue_thickness is None
         else 2.0 * config.tissue_thickness
     )
-    path = zsurface_slab_vtk(surface, thickness, config.slab_spacing)
+    path = zsurface_slab_vtk(surface, thickness, config.slab_spacing, region=region)
     return SoftShape(Mesh(str(path)), RigidTransform(), 2.0 / thickness)
 
 
-def bone_shape(surface: Surface, config: ContactConfig) -> SoftShape | None:
+def bone_shape(
+    surface: Surface, config: ContactConfig, region: Region | None = None
+) -> SoftShape | None:
     """The bone body nested in the tissue, or None for tissue of unbounded thickness."""
     t = config.tissue_thickness
     if t is None:
@@ -139,7 +144,7 @@ def bone_shape(surface: Surface, config: ContactConfig) -> SoftShape | None:
     if config.model != "hydroelastic":
         raise _kelvin_voigt_zsurface_error()
     thickness = config.default_slab_thickness
-    path = zsurface_slab_vtk(surface, thickness, config.slab_spacing, top_offset=t)
+    path = zsurface_slab_vtk(surface, thickness, config.slab_spacing, top_offset=t, region=region)
     return SoftShape(Mesh(str(path)), RigidTransform(), 2.0 / thickness)
 
 
@@ -159,16 +164,18 @@ def RegisterSoftCollision(
     modulus: float | None,
     relaxation_time: float,
     body=None,
+    region: Region | None = None,
 ) -> tuple:
     """Registers tissue (and bone) collision geometry on `body` (default: the world body,
-    whose frame `body`'s must match at the default state); returns their ids.
+    whose frame `body`'s must match at the default state); returns their ids. A zSurface
+    slab is meshed over `region` only, if given (`meshes.slab_region`).
 
     Tissue: `modulus` [Pa] (hydroelastic) or series stiffness c (Kelvin–Voigt). Bone: a
     pressure gradient (hydroelastic) or point stiffness (Kelvin–Voigt) `bone_stiffness_factor`
     times the tissue's. Both share `relaxation_time` [s]. Returns (tissue_id, bone_id or None).
     """
     body = plant.world_body() if body is None else body
-    tissue = tissue_shape(surface, config)
+    tissue = tissue_shape(surface, config, region)
     tissue_id = plant.RegisterCollisionGeometry(
         body,
         tissue.X_WG,
@@ -181,7 +188,7 @@ def RegisterSoftCollision(
             point_stiffness=config.stiffness,
         ),
     )
-    bone = bone_shape(surface, config)
+    bone = bone_shape(surface, config, region)
     if bone is None:
         return tissue_id, None
     bone_modulus = None

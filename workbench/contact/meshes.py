@@ -74,23 +74,45 @@ def sphere_mesh_element_count(radius: float, resolution_hint: float) -> int:
     return 8 * 4 ** min(level, _DRAKE_MAX_SPHERE_LEVEL)
 
 
-def _grid(surface: ZSurface, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+#: A rectangle (x_lo, x_hi, y_lo, y_hi) [m] of the zSurface domain.
+Region = tuple[float, float, float, float]
+
+
+def _grid(
+    surface: ZSurface, spacing: float, region: Region | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The grid lines in x and y: the whole domain's, or those of its cells that meet
+    `region` (the same coordinates, so a cropped slab is a piece of the whole one)."""
     nx, ny = _cells(surface, spacing)
-    return (
-        np.linspace(surface.x_min, surface.x_max, nx + 1),
-        np.linspace(surface.y_min, surface.y_max, ny + 1),
-    )
+    xs = np.linspace(surface.x_min, surface.x_max, nx + 1)
+    ys = np.linspace(surface.y_min, surface.y_max, ny + 1)
+    if region is None:
+        return xs, ys
+    x_lo, x_hi, y_lo, y_hi = region
+    return _lines_over(xs, x_lo, x_hi), _lines_over(ys, y_lo, y_hi)
+
+
+def _lines_over(lines: np.ndarray, low: float, high: float) -> np.ndarray:
+    """The grid lines of the cells that meet [low, high] (at least one cell)."""
+    first = max(0, int(np.searchsorted(lines, low, side="right")) - 1)
+    last = min(len(lines) - 1, int(np.searchsorted(lines, high, side="left")))
+    return lines[first : max(last, first + 1) + 1]
 
 
 def slab_vertices_and_tetrahedra(
-    surface: ZSurface, thickness: float, spacing: float, top_offset: float = 0.0
+    surface: ZSurface,
+    thickness: float,
+    spacing: float,
+    top_offset: float = 0.0,
+    region: Region | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (N, 3) [m] and positively oriented tetrahedra (M, 4) of the slab.
 
     The slab's top is the surface lowered by `top_offset` [m] (a bone slab starts at the
-    tissue thickness), its bottom `thickness` [m] lower still, both measured along −z.
+    tissue thickness), its bottom `thickness` [m] lower still, both measured along −z. With
+    a `region`, only the cells of the domain's grid that meet it (`slab_region`).
     """
-    xs, ys = _grid(surface, spacing)
+    xs, ys = _grid(surface, spacing, region)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     Z_top = surface.height(X, Y) - top_offset
     layers = [Z_top, Z_top - 0.5 * thickness, Z_top - thickness]
@@ -150,15 +172,22 @@ def _key(*parts) -> str:
 
 
 def zsurface_slab_vtk(
-    surface: ZSurface, thickness: float, spacing: float, top_offset: float = 0.0
+    surface: ZSurface,
+    thickness: float,
+    spacing: float,
+    top_offset: float = 0.0,
+    region: Region | None = None,
 ) -> Path:
-    """Path of the cached tetrahedral slab .vtk (legacy ASCII unstructured grid)."""
+    """Path of the cached tetrahedral slab .vtk (legacy ASCII unstructured grid): the whole
+    domain's, or the cells meeting `region`."""
+    xs, ys = _grid(surface, spacing, region)
+    cells = None if region is None else (xs[0], xs[-1], ys[0], ys[-1])
     path = cache_directory() / (
-        f"zsurface_slab_{_key(surface, thickness, spacing, top_offset, 'v1')}.vtk"
+        f"zsurface_slab_{_key(surface, thickness, spacing, top_offset, 'v1', *(cells or ()))}.vtk"
     )
     if path.exists():
         return path
-    vertices, tets = slab_vertices_and_tetrahedra(surface, thickness, spacing, top_offset)
+    vertices, tets = slab_vertices_and_tetrahedra(surface, thickness, spacing, top_offset, region)
     lines = [
         "# vtk DataFile Version 3.0",
         "workbench zSurface slab",
@@ -191,6 +220,30 @@ def zsurface_visual_obj(surface: ZSurface, spacing: float) -> Path:
             lines += [f"f {a} {b} {c}", f"f {a} {c} {d}"]  # counter-clockwise seen from +z
     _write_atomically(path, "\n".join(lines) + "\n")
     return path
+
+
+def slab_region(surface: ZSurface, points_xy: np.ndarray, margin: float) -> Region:
+    """The rectangle the slab must cover for a tool that visits `points_xy` (K, 2) [m], and
+    for the contact calibration at `surface.reference_contact()`: their bounding box grown
+    by `margin` [m] on every side, within the domain.
+
+    Why a piece is enough, and gives the same pressure: Drake's pressure at a vertex is
+    E·φ/H (make_mesh_field.h), φ its distance to the mesh boundary and H the largest φ. A
+    vertex farther than φ from the piece's cut faces has the same φ as in the whole slab,
+    so with `margin` larger than the tool's reach plus the slab thickness every vertex the
+    tool meets does. H may differ; the calibration, made on the same piece, scales E with
+    it, so E/H, hence every pressure the tool meets, is the whole slab's.
+    """
+    points = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    centre, _ = surface.reference_contact()
+    points = np.vstack([points, centre[None, :2]])
+    low, high = points.min(axis=0) - margin, points.max(axis=0) + margin
+    return (
+        max(surface.x_min, float(low[0])),
+        min(surface.x_max, float(high[0])),
+        max(surface.y_min, float(low[1])),
+        min(surface.y_max, float(high[1])),
+    )
 
 
 def _write_atomically(path: Path, text: str) -> None:

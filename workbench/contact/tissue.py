@@ -39,8 +39,8 @@ from pydrake.multibody.tree import RigidBody
 from workbench.contact.calibration import TOOL_SPHERE_RADIUS, contact_parameters
 from workbench.contact.config import ContactConfig
 from workbench.contact.materials import RegisterSoftCollision, tool_properties
-from workbench.contact.meshes import zsurface_visual_obj
-from workbench.contact.surfaces import SphereSurface, Surface
+from workbench.contact.meshes import slab_region, zsurface_visual_obj
+from workbench.contact.surfaces import SphereSurface, Surface, ZSurface
 from workbench.errors import WorkbenchInputError
 
 _SKIN_RGBA = np.array([0.93, 0.72, 0.62, 1.0])
@@ -87,6 +87,7 @@ def AddTissue(
     *,
     tool_radius: float = TOOL_SPHERE_RADIUS,
     body=None,
+    near=None,
 ) -> TissueHandles:
     """Registers the tissue (and bone) on the world body, with a visual and, for the sphere,
     its stand. Call before Finalize, on a discrete SAP plant.
@@ -97,10 +98,15 @@ def AddTissue(
         tool_radius: radius of the tool sphere the hydroelastic calibration assumes [m].
         body: a body to carry the tissue instead (e.g. one that breathes); its frame must
             coincide with the world's at the default state. The stand stays on the world.
+        near: (K, 2+) points [m] whose x, y the tool visits (a planned path). The zSurface
+            slab is then meshed only around them (`meshes.slab_region`), with the same
+            pressure wherever the tool meets it: a 134,400-tetrahedron slab costs ~15 s to
+            register and to put in a context, the piece under a section a tenth of that.
     """
     config.validate(surface)
     _check_plant(plant)
-    parameters = contact_parameters(surface, config, tool_radius)
+    region = _slab_region(surface, config, tool_radius, near)
+    parameters = contact_parameters(surface, config, tool_radius, region)
     tissue_id, bone_id = RegisterSoftCollision(
         plant,
         surface,
@@ -108,6 +114,7 @@ def AddTissue(
         modulus=parameters.modulus,
         relaxation_time=parameters.relaxation_time,
         body=body,
+        region=region,
     )
     world = plant.world_body()
     carrier = world if body is None else body
@@ -137,6 +144,27 @@ def AddTissue(
             _SKIN_RGBA,
         )
     return TissueHandles(tissue_id, bone_id, parameters.modulus, parameters.relaxation_time)
+
+
+def _slab_region(surface, config: ContactConfig, tool_radius: float, near):
+    """The zSurface slab's region for a tool that visits `near`, or None (the whole slab).
+
+    The margin is the tool's reach from its path (radius and one cell), one cell of snap,
+    and the slab's thickness (its deepest vertex lies half of it from the top and bottom
+    faces, so half of it spare; see `meshes.slab_region`). Tissue over bone keeps the
+    whole slab: the bone's modulus follows the tissue's by the slabs' nominal gradients,
+    and on a piece the two largest depths H differ from the whole slabs' by different
+    factors (a force on the bone 0.08 % off at 5 mm, 4 mm of tissue).
+    """
+    if (
+        near is None
+        or not isinstance(surface, ZSurface)
+        or config.model != "hydroelastic"
+        or config.tissue_thickness is not None
+    ):
+        return None
+    margin = tool_radius + 2.0 * config.slab_spacing + config.default_slab_thickness
+    return slab_region(surface, np.asarray(near, dtype=float)[:, :2], margin)
 
 
 def AddToolSphereContact(
