@@ -228,21 +228,63 @@ def _fake_run(out_dir, **kwargs):
     return {"study": "fake"}
 
 
-def test_reproduce_says_how_long_it_will_take_and_what_is_left(capsys, tmp_path, monkeypatch):
+def _failing_run(out_dir, **kwargs):
+    raise RuntimeError("a figure could not be drawn")
+
+
+def _refusing_run(out_dir, **kwargs):
+    from workbench.errors import bad_value
+
+    raise bad_value("path.depth", -1.0, "a depth ≥ 0 m")
+
+
+def test_a_study_that_fails_on_the_pool_is_reported_and_the_others_kept(
+    capsys, tmp_path, monkeypatch
+):
     import workbench.studies
     from workbench.studies import Study
 
+    runs = {"good": _fake_run, "bad": _failing_run}
+    fake = {n: Study(n, f"a {n} study", 1, (), r, lambda summary: []) for n, r in runs.items()}
+    monkeypatch.setattr(workbench.studies, "studies", lambda: fake)
+    code, out, err = run_cli(capsys, "reproduce", "--out", str(tmp_path))
+    assert code == 1
+    assert "reproduce: bad FAILED: RuntimeError: a figure could not be drawn" in err
+    assert any(x.startswith("reproduce: good done in ") for x in out.splitlines())
+    report = (tmp_path / "REPORT.md").read_text()
+    assert "a figure could not be drawn" in report and "a good study" in report
+
+    fake["bad"] = Study("bad", "refuses", 1, (), _refusing_run, lambda summary: [])
+    code, _, err = run_cli(capsys, "reproduce", "--out", str(tmp_path))
+    assert code == 2 and "path.depth" in err and "Traceback" not in err
+
+
+def test_reproduce_says_how_long_it_will_take_and_what_is_left(capsys, tmp_path, monkeypatch):
+    """Studies a worker can import are written on a pool, the costliest first; one it cannot
+    (a closure here) runs in this process, saying what is left."""
+    import workbench.studies
+    from workbench.studies import Study
+
+    def closure(out_dir, **kwargs):
+        return {"study": "third"}
+
+    runs = {"first": _fake_run, "second": _fake_run, "third": closure}
+    seconds = {"first": 30.0, "second": 90.0, "third": 60.0}
     fake = {
-        name: Study(name, "a fake study", 1, (), _fake_run, lambda summary: [], (60.0, 2.0))
-        for name in ("first", "second", "third")
+        name: Study(name, "a fake study", 1, (), run, lambda summary: [], (seconds[name], 2.0))
+        for name, run in runs.items()
     }
     monkeypatch.setattr(workbench.studies, "studies", lambda: fake)
-    code, out, _ = run_cli(capsys, "reproduce", "--out", str(tmp_path))
+    code, out, _ = run_cli(capsys, "reproduce", "--out", str(tmp_path), "--workers", "2")
     assert code == 0
     lines = out.splitlines()
     assert lines[0] == "reproduce: 3 studies, about 3 min 00 s on a 2-core machine"
-    assert lines[1] == "reproduce: first (1/3; about 3 min 00 s to go) ..."
-    assert lines[3] == "reproduce: second (2/3; about 2 min 00 s to go) ..."
+    assert lines[1] == "reproduce: third (1/1; about 1 min 00 s to go) ..."
+    assert lines[2].startswith("reproduce: third done in ")
+    assert lines[3] == "reproduce: tables and plots of 2 studies on 2 workers ..."
+    assert sorted(x.split()[1] for x in lines[4:6]) == ["first", "second"]
+    assert all(" done in " in x for x in lines[4:6])
     assert lines[-1].startswith(f"reproduce: wrote {tmp_path / 'REPORT.md'} after ")
+    assert "first" in (tmp_path / "REPORT.md").read_text()
     code, out, _ = run_cli(capsys, "reproduce", "--quick", "--out", str(tmp_path))
     assert out.splitlines()[0] == "reproduce: 3 studies (quick), about 6 s on a 2-core machine"

@@ -468,12 +468,13 @@ def _cmd_reproduce(args) -> int:
         )
     begin = time.perf_counter()
     prefetched = set() if args.report_only else _prefetch_cases(registry, args, executor)
-    for k, (name, study) in enumerate(registry.items()):
-        left = sum(expected[k:])
-        print(
-            f"reproduce: {name} ({k + 1}/{len(registry)}; about {_clock(left)} to go) ...",
-            flush=True,
-        )
+    pooled = [] if args.report_only else _poolable(registry, prefetched)
+    own = [name for name in registry if name not in pooled]
+    summaries = {}
+    for k, name in enumerate(own):
+        study = registry[name]
+        left = sum(registry[n].typical_seconds[1 if args.quick else 0] for n in own[k:])
+        print(f"reproduce: {name} ({k + 1}/{len(own)}; about {_clock(left)} to go) ...", flush=True)
         start, note = time.perf_counter(), ""
         try:
             if args.report_only:
@@ -489,9 +490,14 @@ def _cmd_reproduce(args) -> int:
             failures[name] = f"{type(e).__name__}: {e}"
             print(f"reproduce: {name} FAILED: {e}", file=sys.stderr)
             continue
-        results += [(name, result) for result in study.claims(summary)]
-        done[name] = study.description
+        summaries[name] = summary
         print(f"reproduce: {name} done in {time.perf_counter() - start:.0f} s{note}", flush=True)
+    if pooled:
+        summaries |= _write_pooled(registry, pooled, args, prefetched, failures)
+    for name, study in registry.items():
+        if name in summaries:
+            results += [(name, result) for result in study.claims(summaries[name])]
+            done[name] = study.description
     text = render_report(
         results, quick=args.quick, provenance=provenance(), failures=failures, studies=done
     )
@@ -502,6 +508,54 @@ def _cmd_reproduce(args) -> int:
         print(f"reproduce: published {args.publish}")
     print(f"reproduce: wrote {args.out / 'REPORT.md'} after {_clock(time.perf_counter() - begin)}")
     return 1 if failures else 0
+
+
+def _poolable(registry: dict, prefetched: set[str]) -> list[str]:
+    """The studies `reproduce` writes on a pool (`workbench.study_pool`), costliest first:
+    those whose cases are in the cache now (or that declare none) and whose `run` a worker
+    can import."""
+    from workbench.study_pool import importable_name
+
+    names = [
+        name
+        for name, study in registry.items()
+        if (name in prefetched or study.cases is None) and importable_name(study.run)
+    ]
+    return sorted(names, key=lambda n: -registry[n].typical_seconds[0])
+
+
+def _write_pooled(registry: dict, names: list[str], args, prefetched: set, failures: dict) -> dict:
+    """Runs the studies `names` on a pool of processes; their summaries by name (failures
+    into `failures`)."""
+    from workbench import study_pool
+
+    workers = min(len(names), args.workers or os.cpu_count() or 1)
+    print(
+        f"reproduce: tables and plots of {len(names)} studies on {workers} "
+        f"worker{'s' if workers > 1 else ''} ...",
+        flush=True,
+    )
+    jobs = [
+        study_pool.StudyJob(
+            name,
+            registry[name].run,
+            args.out / name,
+            quick=args.quick,
+            fresh=args.fresh and name not in prefetched,
+        )
+        for name in names
+    ]
+    summaries = {}
+    for outcome in study_pool.write_studies(jobs, workers=workers):
+        if outcome.summary is None:
+            failures[outcome.name] = outcome.error
+            print(f"reproduce: {outcome.name} FAILED: {outcome.error}", file=sys.stderr)
+            continue
+        summaries[outcome.name] = outcome.summary
+        print(
+            f"reproduce: {outcome.name} done in {outcome.seconds:.0f} s{outcome.note}", flush=True
+        )
+    return summaries
 
 
 def _prefetch_cases(registry: dict, args, executor: dict) -> set[str]:
