@@ -95,12 +95,9 @@ def case_metrics(run, scenario) -> dict:
 def _hydroelastic_prediction(scenario, x1: float, mean_sag: float) -> tuple[float, float]:
     """(7) for the hydroelastic force law F(δ): F(h + x1) − F(h), and the mean-sag analogue,
     from Drake's static force of the same meshes (friction-free)."""
-    from workbench.contact.calibration import static_normal_force
+    from workbench.contact.calibration import static_normal_forces
 
     surface = make_surface(scenario.path.surface)
     h = scenario.path.depth
-    F_h = static_normal_force(surface, scenario.contact, h)
-    return (
-        static_normal_force(surface, scenario.contact, h + x1) - F_h,
-        static_normal_force(surface, scenario.contact, h + mean_sag) - F_h,
-    )
+    F_h, F_x1, F_sag = static_normal_forces(surface, scenario.contact, [h, h + x1, h + mean_sag])
+    return float(F_x1 - F_h), float(F_sag - F_h)

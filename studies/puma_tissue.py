@@ -34,6 +34,7 @@ from workbench.contact.calibration import (
     calibrate_hydroelastic_modulus,
     contact_parameters,
     static_normal_force,
+    static_normal_forces,
 )
 from workbench.contact.config import ContactConfig
 from workbench.contact.surfaces import SphereSurface, ZSurface
@@ -122,7 +123,7 @@ def curve_case(params: dict) -> CaseResult:
         return CaseResult(
             {"points": len(operating)}, {"operating_depth_m": operating, "modulus_Pa": moduli}
         )
-    forces = np.array([static_normal_force(surface, config, d) for d in depths])
+    forces = static_normal_forces(surface, config, depths)
     d0 = config.operating_depth
     hit = np.flatnonzero(np.isclose(depths, d0, rtol=0.0, atol=1e-12))
     at_d0 = forces[hit[0]] if hit.size else static_normal_force(surface, config, d0)

@@ -14,6 +14,7 @@ from workbench.contact.calibration import (
     calibrate_hydroelastic_modulus,
     contact_parameters,
     static_normal_force,
+    static_normal_forces,
 )
 from workbench.contact.config import ContactConfig
 from workbench.contact.meshes import (
@@ -220,6 +221,17 @@ def test_tissue_is_meshed_around_the_path_except_over_bone():
     assert tissue_elements(config, SECTION).num_elements() < whole / 2
     bone = ContactConfig(slab_spacing=0.02, tissue_thickness=0.004)
     assert tissue_elements(bone, SECTION).num_elements() == whole
+
+
+@pytest.mark.parametrize("thickness", [None, 0.004], ids=["tissue", "over bone"])
+def test_one_probe_moved_through_the_depths_gives_each_depths_own_force(thickness):
+    config = ContactConfig(tissue_resolution_hint=0.01, tissue_thickness=thickness)
+    depths = [0.0, 0.002, 0.005, 0.003]
+    forces = static_normal_forces(SPHERE, config, depths)
+    assert forces.tolist() == [static_normal_force(SPHERE, config, d) for d in depths]
+    assert forces[0] == 0.0 and forces[2] > forces[3] > forces[1] > 0.0
+    with pytest.raises(WorkbenchInputError, match="depth"):
+        static_normal_forces(SPHERE, config, [0.002, -0.001])
 
 
 def test_kelvin_voigt_on_zsurface_is_refused():

@@ -81,6 +81,13 @@ class _Probe:
     tool_id: object
     p_WS: np.ndarray
     nu_W: np.ndarray
+    joint: object
+
+    def press(self, depth: float) -> None:
+        """Holds the tool `depth` [m] deep (the prismatic joint's translation)."""
+        if not depth >= 0.0:
+            raise bad_value("depth", depth, "must be >= 0 m")
+        self.joint.set_translation(self.context, depth)
 
 
 def _build_probe(
@@ -121,8 +128,11 @@ def _build_probe(
     plant.Finalize()
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
-    joint.set_translation(plant.GetMyMutableContextFromRoot(context), depth)
-    return _Probe(diagram, plant, plant.GetMyContextFromRoot(context), tool_id, p_WS, nu_W)
+    probe = _Probe(
+        diagram, plant, plant.GetMyMutableContextFromRoot(context), tool_id, p_WS, nu_W, joint
+    )
+    probe.press(depth)
+    return probe
 
 
 def _hydroelastic_shape(
@@ -309,18 +319,25 @@ def contact_parameters(
     )
 
 
-def static_normal_force(
+def static_normal_force(surface: Surface, config: ContactConfig, depth: float, **kwargs) -> float:
+    """Normal force [N] on a still tool sphere held `depth` [m] deep, from the plant's contact
+    results under SAP: tissue and bone (if any) as AddTissue registers them. Keyword
+    arguments as for `static_normal_forces`."""
+    return float(static_normal_forces(surface, config, [depth], **kwargs)[0])
+
+
+def static_normal_forces(
     surface: Surface,
     config: ContactConfig,
-    depth: float,
+    depths,
     *,
     tool_radius: float = TOOL_SPHERE_RADIUS,
     at: tuple | None = None,
     include_friction: bool = False,
     region: Region | None = None,
-) -> float:
-    """Normal force [N] on a still tool sphere held `depth` [m] deep, from the plant's contact
-    results under SAP: tissue and bone (if any) as AddTissue registers them.
+) -> np.ndarray:
+    """`static_normal_force` at each of `depths` [m], one probe built for all of them (a
+    tissue mesh costs seconds to build; moving the tool costs nothing).
 
     Args:
         at: where to press, (α, β) on the sphere or (x, y) on the zSurface; default the
@@ -346,8 +363,16 @@ def static_normal_force(
             region=region,
         )
 
-    probe = _build_probe(surface, config, tool_radius, depth, register, at)
-    return tool_normal_force(probe.plant, probe.context, probe.tool_id, probe.nu_W)
+    depths = np.atleast_1d(np.asarray(depths, dtype=float))
+    for depth in depths:
+        if not depth >= 0.0:
+            raise bad_value("depth", float(depth), "must be >= 0 m")
+    probe = _build_probe(surface, config, tool_radius, depths[0], register, at)
+    forces = []
+    for depth in depths:
+        probe.press(depth)
+        forces.append(tool_normal_force(probe.plant, probe.context, probe.tool_id, probe.nu_W))
+    return np.array(forces)
 
 
 def tool_normal_force(plant, plant_context, tool_id, nu_W: np.ndarray) -> float:
