@@ -31,7 +31,7 @@ import numpy as np
 from workbench.claims import ClaimResult
 from workbench.contact.calibration import (
     TOOL_SPHERE_RADIUS,
-    calibrate_hydroelastic_modulus,
+    calibrate_hydroelastic_moduli,
     contact_parameters,
     static_normal_force,
     static_normal_forces,
@@ -114,12 +114,9 @@ def curve_case(params: dict) -> CaseResult:
     depths = np.asarray(params["depths"], dtype=float)
     if params["kind"] == "modulus":
         operating = np.asarray(params["operating_depths"], dtype=float)
-        moduli = [
-            calibrate_hydroelastic_modulus(
-                surface, TOOL_SPHERE_RADIUS, d0, config.stiffness, config
-            )
-            for d0 in operating
-        ]
+        moduli = calibrate_hydroelastic_moduli(
+            surface, TOOL_SPHERE_RADIUS, operating, config.stiffness, config
+        )
         return CaseResult(
             {"points": len(operating)}, {"operating_depth_m": operating, "modulus_Pa": moduli}
         )

@@ -79,3 +79,28 @@ def test_a_source_edit_or_another_drake_names_another_entry(shape_cache, monkeyp
 
     monkeypatch.setattr(cases, "code_digest", lambda: "edited")
     assert calibration._shape_cache_path(SURFACE, TOOL_SPHERE_RADIUS, 0.002, MESH) != before
+
+
+def test_moduli_at_many_depths_are_each_depths_own_and_share_the_cache(shape_cache):
+    from workbench.contact.config import ContactConfig
+
+    config = ContactConfig(tissue_resolution_hint=0.01, tool_resolution_hint=0.01)
+    depths = [0.001, 0.002, 0.004]
+    one = calibration.calibrate_hydroelastic_modulus(
+        SURFACE, TOOL_SPHERE_RADIUS, 0.002, 1.0e4, config
+    )  # measured alone, stored
+    many = calibration.calibrate_hydroelastic_moduli(
+        SURFACE, TOOL_SPHERE_RADIUS, depths, 1.0e4, config
+    )  # two measured on one probe, one read back
+    assert len(list(shape_cache.glob("*.json"))) == 3 and many[1] == one
+    calibration._cached_hydroelastic_shape.cache_clear()
+    alone = [
+        calibration.calibrate_hydroelastic_modulus(SURFACE, TOOL_SPHERE_RADIUS, d, 1.0e4, config)
+        for d in depths
+    ]
+    assert many.tolist() == alone
+    fresh = [
+        1.0e4 * d / calibration._measure_hydroelastic_shape(SURFACE, TOOL_SPHERE_RADIUS, d, MESH)[0]
+        for d in depths
+    ]
+    assert many.tolist() == fresh  # each its own fresh probe's, bit for bit

@@ -221,6 +221,13 @@ def _write_shape(path: Path, shape: tuple[float, float]) -> None:
 def _measure_hydroelastic_shape(
     surface: Surface, tool_radius: float, depth: float, mesh_fields: tuple
 ) -> tuple[float, float]:
+    return _measure_hydroelastic_shapes(surface, tool_radius, [depth], mesh_fields)[0]
+
+
+def _measure_hydroelastic_shapes(
+    surface: Surface, tool_radius: float, depths, mesh_fields: tuple
+) -> list[tuple[float, float]]:
+    """(F/E, K/E) at each of `depths`, one probe pressed to each in turn."""
     config = ContactConfig(model="hydroelastic", **dict(zip(_MESH_FIELDS, mesh_fields)))
     region = mesh_fields[len(_MESH_FIELDS)] if len(mesh_fields) > len(_MESH_FIELDS) else None
     tissue = tissue_shape(surface, config, region)
@@ -234,7 +241,15 @@ def _measure_hydroelastic_shape(
             soft_properties(config, relaxation_time=0.0, modulus=_REFERENCE_MODULUS),
         )
 
-    probe = _build_probe(surface, config, tool_radius, depth, register)
+    probe = _build_probe(surface, config, tool_radius, depths[0], register)
+    shapes = []
+    for depth in depths:
+        probe.press(depth)
+        shapes.append(_shape_of(probe, depth))
+    return shapes
+
+
+def _shape_of(probe: _Probe, depth: float) -> tuple[float, float]:
     query = probe.plant.get_geometry_query_input_port().Eval(probe.context)
     force, stiffness = 0.0, 0.0
     for s in query.ComputeContactSurfaces(HydroelasticContactRepresentation.kPolygon):
@@ -253,6 +268,31 @@ def _measure_hydroelastic_shape(
     if force <= 0.0:
         raise bad_value("depth", depth, "gives no contact between tool and tissue")
     return force / _REFERENCE_MODULUS, stiffness / _REFERENCE_MODULUS
+
+
+def calibrate_hydroelastic_moduli(
+    surface: Surface,
+    tool_radius: float,
+    depths,
+    stiffness: float,
+    config: ContactConfig | None = None,
+) -> np.ndarray:
+    """`calibrate_hydroelastic_modulus` at each operating depth of `depths` [m], the missing
+    shapes measured with one probe (a tissue mesh built once), the rest from the cache."""
+    config = ContactConfig() if config is None else config
+    mesh_fields = tuple(getattr(config, name) for name in _MESH_FIELDS)
+    depths = [float(d) for d in depths]
+    paths = [_shape_cache_path(surface, float(tool_radius), d, mesh_fields) for d in depths]
+    shapes = [_read_shape(path) for path in paths]
+    missing = [k for k, shape in enumerate(shapes) if shape is None]
+    if missing:
+        measured = _measure_hydroelastic_shapes(
+            surface, float(tool_radius), [depths[k] for k in missing], mesh_fields
+        )
+        for k, shape in zip(missing, measured):
+            _write_shape(paths[k], shape)
+            shapes[k] = shape
+    return np.array([stiffness * d / shape[0] for d, shape in zip(depths, shapes)])
 
 
 def calibrate_hydroelastic_modulus(
