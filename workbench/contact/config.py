@@ -23,8 +23,9 @@ MAX_MESH_ELEMENTS = 150_000
 """The most tetrahedra of a tissue or bone mesh, or triangles of the tool's, that a hint or
 spacing may ask for. Room for the finest meshes measured (benchmarks/bench_contact_resolution.py:
 the sphere at hint 0.0025 m, 131,072 tetrahedra, 3 s to build) and the default zSurface slab
-(134,400, 11 s); the next refinement (≈ 525,000) takes 15–75 s to build before the first step,
-and every step's contact cost grows with it."""
+(134,400, 11 s; a Diagram meshes only the piece under its path, `AddTissue(near=…)`, some
+10,000 under the default section); the next refinement (≈ 525,000) takes 15–75 s to build
+before the first step, and every step's contact cost grows with it."""
 
 
 @dataclass
