@@ -10,13 +10,15 @@ a figure means something only where both are ≥ 1.9, as on a quiet 2-core machi
 
     python -m benchmarks.bench_reproduce [--quick-only] [--full-only] [--repeats 1]
 
-Writes benchmarks/results/reproduce.json.
+Writes benchmarks/results/reproduce.json (with --quick-only or --full-only, keeping the other
+kind's runs from the file as it was).
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import multiprocessing as mp
 import os
 import platform
@@ -36,9 +38,9 @@ _WROTE = re.compile(r"^reproduce: wrote .* after (.+)$")
 
 
 def _seconds(clock: str) -> float:
-    """ "1 min 03 s" or "45 s" → seconds."""
-    m = re.fullmatch(r"(?:(\d+) min )?(\d+) s", clock.strip())
-    return 60.0 * int(m.group(1) or 0) + int(m.group(2))
+    """The command's clock ("1 h 02 min", "1 min 03 s", "45 s") in seconds."""
+    m = re.fullmatch(r"(?:(\d+) h )?(?:(\d+) min)?(?: ?(\d+) s)?", clock.strip())
+    return 3600.0 * int(m.group(1) or 0) + 60.0 * int(m.group(2) or 0) + int(m.group(3) or 0)
 
 
 def _spin(seconds: float) -> int:
@@ -95,6 +97,15 @@ def run_once(quick: bool) -> dict:
         return figures
 
 
+def _kept_runs(quick: bool) -> list[dict]:
+    """The runs of one kind in the last benchmarks/results/reproduce.json, if any."""
+    path = Path(__file__).with_name("results") / "reproduce.json"
+    try:
+        return [r for r in json.loads(path.read_text())["runs"] if r.get("quick") == quick]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick-only", action="store_true")
@@ -121,8 +132,9 @@ def main(argv: list[str] | None = None) -> int:
                 f"{figures['cpu_ceiling_after']}",
                 flush=True,
             )
-    path = write_results("reproduce.json", results)
-    print(f"wrote {path}")
+    if len(kinds) == 1:  # one kind measured: the other kind's runs of the last time stay
+        results["runs"] = _kept_runs(quick=not kinds[0]) + results["runs"]
+    write_results("reproduce.json", results)
     return 0
 
 

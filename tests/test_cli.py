@@ -229,7 +229,7 @@ def _fake_run(out_dir, **kwargs):
 
 
 def _failing_run(out_dir, **kwargs):
-    raise RuntimeError("a figure could not be drawn")
+    raise RuntimeError("a figure could not be drawn\nsecond line: the axes were empty")
 
 
 def _refusing_run(out_dir, **kwargs):
@@ -253,6 +253,8 @@ def test_a_study_that_fails_on_the_pool_is_reported_and_the_others_kept(
     assert any(x.startswith("reproduce: good done in ") for x in out.splitlines())
     report = (tmp_path / "REPORT.md").read_text()
     assert "a figure could not be drawn" in report and "a good study" in report
+    assert "the axes were empty" in err  # the whole message, as a study in this process
+    assert not list(tmp_path.glob(".bad.*"))  # no temporary folder left behind
 
     fake["bad"] = Study("bad", "refuses", 1, (), _refusing_run, lambda summary: [])
     code, _, err = run_cli(capsys, "reproduce", "--out", str(tmp_path))

@@ -189,6 +189,12 @@ def test_a_slab_piece_is_the_whole_slabs_cells_around_the_path():
     assert zsurface_slab_vtk(Z_WIDE, 0.04, spacing, region=region) != zsurface_slab_vtk(
         Z_WIDE, 0.04, spacing
     )
+    # A region at the domain's corner, thinner than a cell: two cells each way, an interior.
+    corner, corner_tets = slab_vertices_and_tetrahedra(
+        Z_WIDE, 0.04, spacing, region=(0.3, 0.3, 0.795, 0.8)
+    )
+    assert len(corner_tets) == 12 * 2 * 2
+    assert (~boundary_vertex_mask(len(corner), corner_tets)).sum() == 1
 
 
 @pytest.mark.parametrize("at", [(0.0, 0.45), (0.0, 0.56), (0.01, 0.5)])

@@ -93,8 +93,10 @@ def test_fresh_runs_every_case_again(tmp_path):
 def test_a_failed_case_is_not_stored_and_its_sweep_runs_it_again(tmp_path):
     space = CaseList([{"mode": "ok", "k": 1}, {"mode": "raise", "k": 2}])
     store = cache.CaseCache(tmp_path / "cases")
-    report = prefetch([Job(faulty, space)], store, executor="serial", progress=False)
-    assert (report.ran, report.failed) == (2, 1)
+    fine = CaseList([{"mode": "ok", "k": 3}])
+    jobs = [Job(faulty, fine), Job(faulty, space)]
+    report = prefetch(jobs, store, executor="serial", progress=False)
+    assert (report.ran, report.failed, report.failed_jobs) == (3, 1, {1})  # the second job's
     served = cache.CaseCache(store.folder)
     result = run_sweep(faulty, space, None, executor="serial", cache=served)
     assert (served.hits, served.misses) == (1, 1)

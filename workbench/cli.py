@@ -244,7 +244,8 @@ def _add_executor(p: argparse.ArgumentParser) -> None:
         "--workers",
         type=int,
         metavar="N",
-        help="sweep on a local process pool of N workers (default: one per core)",
+        help="sweep on a local process pool of N workers (default: one per core); "
+        "reproduce also writes its studies on N",
     )
     p.add_argument(
         "--dask",
@@ -467,8 +468,10 @@ def _cmd_reproduce(args) -> int:
             flush=True,
         )
     begin = time.perf_counter()
-    prefetched = set() if args.report_only else _prefetch_cases(registry, args, executor)
-    pooled = [] if args.report_only else _poolable(registry, prefetched)
+    prefetched, incomplete = (
+        (set(), set()) if args.report_only else _prefetch_cases(registry, args, executor)
+    )
+    pooled = [] if args.report_only else _poolable(registry, prefetched - incomplete, args.quick)
     own = [name for name in registry if name not in pooled]
     summaries = {}
     for k, name in enumerate(own):
@@ -498,6 +501,7 @@ def _cmd_reproduce(args) -> int:
         if name in summaries:
             results += [(name, result) for result in study.claims(summaries[name])]
             done[name] = study.description
+    failures = {name: failures[name] for name in registry if name in failures}
     text = render_report(
         results, quick=args.quick, provenance=provenance(), failures=failures, studies=done
     )
@@ -510,18 +514,19 @@ def _cmd_reproduce(args) -> int:
     return 1 if failures else 0
 
 
-def _poolable(registry: dict, prefetched: set[str]) -> list[str]:
+def _poolable(registry: dict, cached: set[str], quick: bool) -> list[str]:
     """The studies `reproduce` writes on a pool (`workbench.study_pool`), costliest first:
-    those whose cases are in the cache now (or that declare none) and whose `run` a worker
-    can import."""
+    those whose cases are all in the cache now (or that declare none) and whose `run` a
+    worker can import. A study with a failed case runs in this process, its sweep on the
+    user's executor, each case isolated in its worker."""
     from workbench.study_pool import importable_name
 
     names = [
         name
         for name, study in registry.items()
-        if (name in prefetched or study.cases is None) and importable_name(study.run)
+        if (name in cached or study.cases is None) and importable_name(study.run)
     ]
-    return sorted(names, key=lambda n: -registry[n].typical_seconds[0])
+    return sorted(names, key=lambda n: -registry[n].typical_seconds[1 if quick else 0])
 
 
 def _write_pooled(registry: dict, names: list[str], args, prefetched: set, failures: dict) -> dict:
@@ -546,22 +551,31 @@ def _write_pooled(registry: dict, names: list[str], args, prefetched: set, failu
         for name in names
     ]
     summaries = {}
-    for outcome in study_pool.write_studies(jobs, workers=workers):
-        if outcome.summary is None:
-            failures[outcome.name] = outcome.error
-            print(f"reproduce: {outcome.name} FAILED: {outcome.error}", file=sys.stderr)
-            continue
-        summaries[outcome.name] = outcome.summary
-        print(
-            f"reproduce: {outcome.name} done in {outcome.seconds:.0f} s{outcome.note}", flush=True
-        )
+    try:
+        for outcome in study_pool.write_studies(jobs, workers=workers):
+            if not outcome.ok:
+                failures[outcome.name] = outcome.error
+                print(f"reproduce: {outcome.name} FAILED: {outcome.error}", file=sys.stderr)
+                continue
+            summaries[outcome.name] = outcome.summary
+            print(
+                f"reproduce: {outcome.name} done in {outcome.seconds:.0f} s{outcome.note}",
+                flush=True,
+            )
+    except BaseException:  # an interrupt: the workers are gone, their temporary folders too
+        from workbench.outputs import remove_stale
+
+        for job in jobs:
+            remove_stale(job.out)
+        raise
     return summaries
 
 
-def _prefetch_cases(registry: dict, args, executor: dict) -> set[str]:
+def _prefetch_cases(registry: dict, args, executor: dict) -> tuple[set[str], set[str]]:
     """Every study's cases on one pool, costliest first, into the case cache (see
-    `workbench.sweeps.prefetch`); the names of the studies prefetched. A study whose cases
-    cannot be declared is left to fail in its own turn."""
+    `workbench.sweeps.prefetch`); the names of the studies prefetched, and of those among
+    them with a case that failed. A study whose cases cannot be declared is left to fail in
+    its own turn."""
     from workbench.sweeps import cache as cache_module
     from workbench.sweeps import prefetch
     from workbench.sweeps.engine import declared_cases
@@ -580,7 +594,7 @@ def _prefetch_cases(registry: dict, args, executor: dict) -> set[str]:
         cost = study.typical_seconds[1 if args.quick else 0] / count
         jobs[name] = prefetch.Job(spec.fn, spec.space, spec.fixed, cost)
     if not jobs:
-        return set()
+        return set(), set()
     cache = cache_module.CaseCache.default()
     report = prefetch.prefetch(
         list(jobs.values()),
@@ -597,7 +611,8 @@ def _prefetch_cases(registry: dict, args, executor: dict) -> set[str]:
         f"{_clock(time.perf_counter() - start)}",
         flush=True,
     )
-    return set(jobs)
+    names = list(jobs)
+    return set(jobs), {names[k] for k in report.failed_jobs}
 
 
 def _check_publish(args) -> None:

@@ -33,7 +33,7 @@ def atomic_directory(final: Path):
     """
     final = Path(final)
     final.parent.mkdir(parents=True, exist_ok=True)
-    _remove_stale(final)
+    remove_stale(final)
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.{os.getpid()}.", dir=final.parent))
     os.chmod(tmp, 0o755)  # mkdtemp makes it owner-only; a report is for everyone to read
     try:
@@ -58,7 +58,7 @@ def _replace(tmp: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def _remove_stale(final: Path) -> None:
+def remove_stale(final: Path) -> None:
     """Removes `.<name>.<pid>.*` siblings of `final` whose process no longer runs."""
     for path in final.parent.glob(f".{final.name}.*"):
         pid = path.name[len(final.name) + 2 :].split(".", 1)[0]

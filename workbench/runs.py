@@ -21,7 +21,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from workbench.outputs import _remove_stale, atomic_directory, provenance, write_csv, write_json
+from workbench.outputs import atomic_directory, provenance, remove_stale, write_csv, write_json
 from workbench.scenario_io import dump_scenario, scenario_to_dict
 
 RUN_FILES = ("timeseries.csv", "scenario.yaml", "summary.json")
@@ -98,7 +98,7 @@ def write_run_folder(
             fill(tmp)
         return folder
     folder.mkdir(parents=True, exist_ok=True)
-    _remove_stale(folder / "run")  # staging folders `.run.<pid>.*` of killed processes
+    remove_stale(folder / "run")  # staging folders `.run.<pid>.*` of killed processes
     stage = Path(tempfile.mkdtemp(prefix=f".run.{os.getpid()}.", dir=folder))
     try:
         fill(stage)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import base64
 import importlib
 import pickle
+import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,6 +48,11 @@ class StudyOutcome:
     seconds: float
     note: str = ""
     """E.g. " (12 of 12 cases from the cache)"."""
+    traceback: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.error
 
 
 def importable_name(fn: Callable) -> str | None:
@@ -82,6 +88,9 @@ def run_study(params: dict) -> dict:
             summary = run(Path(params["out"]), quick=params["quick"], executor="serial")
     except WorkbenchInputError as e:  # the command's exit 2, not a failed study
         return {"input_error": str(e)}
+    except Exception as e:  # noqa: BLE001 — the whole message, as the command prints it
+        message = f"{type(e).__name__}: {e}"
+        return {"study_error": message, "study_traceback": traceback.format_exc()}
     looked_up = cache.hits + cache.misses
     note = f" ({cache.hits} of {looked_up} cases from the cache)" if cache.hits else ""
     return {"summary": base64.b64encode(pickle.dumps(summary)).decode("ascii"), "note": note}
@@ -115,13 +124,15 @@ def write_studies(
         if "input_error" in metrics:
             refused = refused or metrics["input_error"]
             continue
-        ok = raw["status"] == "ok"
+        ok = raw["status"] == "ok" and "study_error" not in metrics
+        error = metrics.get("study_error") or raw["error"] or "the study failed"
         yield StudyOutcome(
             name=job.name,
             summary=pickle.loads(base64.b64decode(metrics["summary"])) if ok else None,
-            error="" if ok else raw["error"],
+            error="" if ok else error,
             seconds=raw["wall_time_s"],
             note=metrics.get("note", "") if ok else "",
+            traceback=metrics.get("study_traceback", "") or raw.get("traceback", ""),
         )
     if refused is not None:
         raise WorkbenchInputError(refused)

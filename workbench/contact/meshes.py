@@ -93,10 +93,13 @@ def _grid(
 
 
 def _lines_over(lines: np.ndarray, low: float, high: float) -> np.ndarray:
-    """The grid lines of the cells that meet [low, high] (at least one cell)."""
+    """The grid lines of the cells that meet [low, high]: at least two cells (a slab one
+    cell wide has no interior vertex), all the domain's if it has fewer."""
     first = max(0, int(np.searchsorted(lines, low, side="right")) - 1)
     last = min(len(lines) - 1, int(np.searchsorted(lines, high, side="left")))
-    return lines[first : max(last, first + 1) + 1]
+    last = min(len(lines) - 1, max(last, first + 2))
+    first = max(0, min(first, last - 2))
+    return lines[first : last + 1]
 
 
 def slab_vertices_and_tetrahedra(
@@ -244,6 +247,13 @@ def slab_region(surface: ZSurface, points_xy: np.ndarray, margin: float) -> Regi
         max(surface.y_min, float(low[1])),
         min(surface.y_max, float(high[1])),
     )
+
+
+def snap_region(surface: ZSurface, spacing: float, region: Region) -> Region:
+    """`region` grown to the lines of the grid cells it meets (what `slab_vertices_and_
+    tetrahedra` meshes): regions that mesh the same piece are then the same key."""
+    xs, ys = _grid(surface, spacing, region)
+    return float(xs[0]), float(xs[-1]), float(ys[0]), float(ys[-1])
 
 
 def _write_atomically(path: Path, text: str) -> None:

@@ -39,7 +39,7 @@ from pydrake.multibody.tree import RigidBody
 from workbench.contact.calibration import TOOL_SPHERE_RADIUS, contact_parameters
 from workbench.contact.config import ContactConfig
 from workbench.contact.materials import RegisterSoftCollision, tool_properties
-from workbench.contact.meshes import slab_region, zsurface_visual_obj
+from workbench.contact.meshes import slab_region, snap_region, zsurface_visual_obj
 from workbench.contact.surfaces import SphereSurface, Surface, ZSurface
 from workbench.errors import WorkbenchInputError
 
@@ -164,7 +164,8 @@ def _slab_region(surface, config: ContactConfig, tool_radius: float, near):
     ):
         return None
     margin = tool_radius + 2.0 * config.slab_spacing + config.default_slab_thickness
-    return slab_region(surface, np.asarray(near, dtype=float)[:, :2], margin)
+    region = slab_region(surface, np.asarray(near, dtype=float)[:, :2], margin)
+    return snap_region(surface, config.slab_spacing, region)
 
 
 def AddToolSphereContact(

@@ -45,6 +45,8 @@ class PrefetchReport:
     ran: int
     failed: int
     """Cases run here that did not finish "ok" (their sweeps run them again)."""
+    failed_jobs: frozenset[int] = frozenset()
+    """Indices (in `jobs`) of the jobs with such a case."""
 
 
 def run_named(params: dict):
@@ -71,37 +73,44 @@ def prefetch(
     """Runs every case of `jobs` that `cache` does not hold (all of them when `fresh`) on
     one executor, costliest first, and stores each "ok" one in `cache`."""
     lookup = CaseCache(cache.folder)  # its own counters: the sweeps count their own hits
-    queue: list[tuple[float, Case, Callable, str, str]] = []
+    queue: list[tuple[float, Case, Callable, str, str, int]] = []
     total = 0
-    for job in jobs:
+    for number, job in enumerate(jobs):
         name = f"{job.fn.__module__}:{job.fn.__qualname__}"
         for case in declared_cases(job.fn, job.space, job.fixed):
             total += 1
             key = lookup.key(job.fn, case.params)
             if not fresh and lookup.load(key) is not None:
                 continue
-            queue.append((job.cost, case, job.fn, key, name))
+            queue.append((job.cost, case, job.fn, key, name, number))
     queue.sort(key=lambda item: -item[0])  # stable: a job's cases keep their order
     tasks = [
         Case(i, case.id, {"fn": name, "params": case.params})
-        for i, (_, case, _, _, name) in enumerate(queue)
+        for i, (_, case, _, _, name, _) in enumerate(queue)
     ]
-    failed = 0
+    failed, failed_jobs = 0, set()
     if tasks:
         runner = make_executor(executor, workers=workers, dask=dask)
         bar = Progress(label, len(tasks), "cases", enabled=progress)
         try:
             for done, raw in enumerate(runner.run(run_named, tasks), start=1):
-                _, case, _, key, _ = queue[raw["index"]]
+                _, case, _, key, _, number = queue[raw["index"]]
                 record = make_record(case, raw)
                 if not record.ok:
                     failed += 1
+                    failed_jobs.add(number)
                 elif cache is not None:  # None once a store failed (one warning, as sweeps do)
                     cache = _store(cache, key, record)
                 bar.update(done)
         finally:
             bar.close()
-    return PrefetchReport(cases=total, cached=total - len(tasks), ran=len(tasks), failed=failed)
+    return PrefetchReport(
+        cases=total,
+        cached=total - len(tasks),
+        ran=len(tasks),
+        failed=failed,
+        failed_jobs=frozenset(failed_jobs),
+    )
 
 
 __all__ = ["Job", "PrefetchReport", "prefetch", "run_named"]
