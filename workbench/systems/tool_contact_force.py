@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -78,11 +79,18 @@ class ToolContactForce(LeafSystem):
         if not contacts:
             output.SetFromVector(np.zeros(len(OUTPUT_NAMES)))
             return
-        f = np.sum([c[0] for c in contacts], axis=0)
-        weights = np.array([np.linalg.norm(c[0]) for c in contacts])
-        points = np.array([c[1] for c in contacts])
-        p = weights @ points / weights.sum() if weights.sum() > 0 else points.mean(axis=0)
+        if len(contacts) == 1:  # one contact (the usual case): its point is the mean
+            f, p = contacts[0]
+        else:
+            f = np.sum([c[0] for c in contacts], axis=0)
+            weights = np.array([np.linalg.norm(c[0]) for c in contacts])
+            points = np.array([c[1] for c in contacts])
+            p = weights @ points / weights.sum() if weights.sum() > 0 else points.mean(axis=0)
         n = self._normal_at(p)
         f_n = float(f @ n)
         f_t = f - f_n * n
-        output.SetFromVector(np.concatenate([f, [np.linalg.norm(f), f_n, np.linalg.norm(f_t)]]))
+        # Scalar maths: this runs every plant step under force control, where numpy's
+        # per-call overhead on 3-vectors was most of the system's cost.
+        output.SetFromVector(
+            np.array([f[0], f[1], f[2], math.sqrt(f @ f), f_n, math.sqrt(f_t @ f_t)])
+        )

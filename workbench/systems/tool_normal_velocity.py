@@ -66,7 +66,12 @@ class ToolNormalVelocity(LeafSystem):
         velocities = self._velocities.Eval(context)
         V_WB = velocities[self._index]
         p_BC_W = X_WB.rotation().multiply(self._p_BC)
-        v_WC = V_WB.translational() + np.cross(V_WB.rotational(), p_BC_W)
+        # v_WC = v_WB + ω × p_BC_W; np.cross costs tens of µs on 3-vectors, and the force
+        # law reads this every plant step.
+        w, r = V_WB.rotational(), p_BC_W
+        v_WC = V_WB.translational() + np.array(
+            [w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]]
+        )
         if self._surface is not None:
             v_WC = v_WC - velocities[self._surface].translational()
         n = self._normal_at(X_WB.translation() + p_BC_W)
