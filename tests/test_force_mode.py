@@ -174,3 +174,29 @@ def test_a_force_law_of_ones_own_is_swapped_in_without_editing_the_diagram():
     # The same scenario under law (14) holds f_d: the swap is what changed the force.
     default, _ = entry.simulate(scenario)
     assert default.contact[-1, 4] == pytest.approx(f_d, rel=5e-3)
+
+
+@pytest.mark.slow
+def test_live_scenario_keeps_the_force_of_the_default_meshes_and_step():
+    """`puma-sphere-force-live` (0.01 m meshes, 2 ms) against `puma-sphere-force` (0.005 m,
+    1 ms) over the first 2 s of the force-controlled traverse: the same force within 1 % and
+    the same joint angles within 1e-4 rad (bench_hydro_force: 0.43 % and 1.3e-5 rad against
+    the finest setting over the whole traverse). Force control holds f_d on any calibration,
+    so the force bound catches the ripple of meshes too coarse (0.02 m: 2 % off) and a law
+    broken by the step; the joint bound a step too large for the drives (4 ms: 7e-4 rad)."""
+    runs = {}
+    for name in ("puma-sphere-force", "puma-sphere-force-live"):
+        entry = get_scenario(name)
+        scenario = entry.load({"duration": 3.0})
+        assert scenario.contact.model == "hydroelastic"
+        runs[name], _ = entry.simulate(scenario, progress=False)
+    reference, live = runs["puma-sphere-force"], runs["puma-sphere-force-live"]
+    assert live.plan.traverse_window == reference.plan.traverse_window
+    t0 = reference.plan.traverse_window[0]
+    inside = reference.t >= t0
+    f_ref = reference.contact[inside, 4]
+    f_live = np.interp(reference.t[inside], live.t, live.contact[:, 4])
+    assert f_ref.min() > 15.0  # in contact, under force control, all along
+    assert np.max(np.abs(f_live - f_ref)) < 0.01 * f_ref.mean()
+    q_live = np.column_stack([np.interp(reference.t, live.t, live.q[:, i]) for i in range(6)])
+    assert np.max(np.abs(q_live - reference.q)) < 1e-4
