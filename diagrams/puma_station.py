@@ -39,6 +39,7 @@ from workbench.planning.surface_paths import (
     surface_normal_function,
 )
 from workbench.puma_model import TOOL_CYLINDER_LENGTH, TOOL_SPHERE_RADIUS, AddPuma, PumaModel
+from workbench.reuse import ReprCache
 from workbench.systems.drive import ApplyDrivePdGains
 
 TOOL = ToolGeometry(sphere_center_offset=TOOL_CYLINDER_LENGTH, sphere_radius=TOOL_SPHERE_RADIUS)
@@ -73,7 +74,12 @@ def _Plan(scenario: PumaScenario):
     # Under force control the programme leaves the tool `standoff` of travel to retract.
     standoff = scenario.tool.standoff if scenario.force_control.enabled else 0.0
     tool = ToolGeometry(TOOL.sphere_center_offset + standoff, TOOL.sphere_radius)
-    return surface, X_WB, PlanSurfacePath(surface, scenario.path, tool, X_WB.GetAsMatrix4())
+    return surface, X_WB, _PLANS(surface, scenario.path, tool, X_WB.GetAsMatrix4())
+
+
+#: Plans by what they are made from: a sweep over gains, contact or breathing plans once a
+#: worker (`workbench.reuse`).
+_PLANS = ReprCache(PlanSurfacePath)
 
 
 def MakePumaStation(scenario: PumaScenario) -> PumaStation:

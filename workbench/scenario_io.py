@@ -9,6 +9,7 @@ value and what is allowed.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import types
@@ -144,12 +145,26 @@ YAMLError = _pyyaml.YAMLError
 
 
 def read_mapping(filename: Path | str) -> dict:
-    """A scenario file's YAML mapping (raises one line naming the file if it is not one)."""
+    """A scenario file's YAML mapping (raises one line naming the file if it is not one).
+
+    The file is read every time; what its text parses to is kept (`_MAPPINGS`): a sweep case
+    finds its scenario by name, which reads the header of every registered file, and parsing
+    them was a tenth of a second a case."""
     text = read_yaml_text(filename, "scenario file")
+    if text in _MAPPINGS:
+        return copy.deepcopy(_MAPPINGS[text])
     data = (load_yaml(text, "scenario file", Path(filename).name) or {}) if text.strip() else {}
     if not isinstance(data, dict):
         raise bad_value("scenario file", Path(filename).name, "must hold a YAML mapping of fields")
+    if len(_MAPPINGS) >= _MAX_MAPPINGS:
+        _MAPPINGS.pop(next(iter(_MAPPINGS)))
+    _MAPPINGS[text] = copy.deepcopy(data)
     return data
+
+
+#: Parsed scenario files by their text (a file's name and place do not change what it says).
+_MAPPINGS: dict[str, dict] = {}
+_MAX_MAPPINGS = 64
 
 
 def read_header(filename: Path | str) -> dict:
