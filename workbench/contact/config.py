@@ -72,6 +72,11 @@ class ContactConfig:
     # benchmarks/bench_contact_resolution.py: the coarsest hint whose force at the operating
     # depth is within 2 % of the finest mesh's (0.005: −0.9 %; 0.01: −4.4 %; 740 polygons).
     # Any hint of the sphere's diameter or more gives Drake's coarsest mesh (an octahedron).
+    # A step's contact cost is per polygon (≈ 2.7 µs of geometry, as much again in SAP), not
+    # per tetrahedron: a shell of compact tetrahedra under the tool, at the same surface
+    # resolution, made as many polygons at the same cost as Drake's sphere of slivers.
+    # Under force control the tool stays near the calibration depth and 0.01 suffices
+    # (benchmarks/bench_hydro_force.py, scenario puma-sphere-force-live).
     tissue_resolution_hint: float = quantity(0.005, "m", at_least=1e-4, at_most=0.25, noun="length")
 
     # Resolution hint of the rigid tool sphere's surface mesh [m]; hydroelastic only. The
