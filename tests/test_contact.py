@@ -240,6 +240,12 @@ def test_one_probe_moved_through_the_depths_gives_each_depths_own_force(thicknes
         static_normal_forces(SPHERE, config, [0.002, -0.001])
 
 
+@pytest.mark.parametrize("depths", [[], [[0.001, 0.002]]], ids=["empty", "2-D"])
+def test_static_normal_forces_refuses_a_depth_list_that_is_not_one(depths):
+    with pytest.raises(WorkbenchInputError, match=r"^depths = .*a non-empty list of depths"):
+        static_normal_forces(SPHERE, ContactConfig(), depths)
+
+
 def test_kelvin_voigt_on_zsurface_is_refused():
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(_plant_config(), builder)

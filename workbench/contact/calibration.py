@@ -389,6 +389,12 @@ def static_normal_forces(
         region: the zSurface slab meshed over this region only, as `AddTissue(near=…)`
             registers it (calibrated on it).
     """
+    depths = np.atleast_1d(np.asarray(depths, dtype=float))
+    if depths.ndim != 1 or depths.size == 0:  # checked before the tissue is calibrated
+        raise bad_value("depths", depths.tolist(), "a non-empty list of depths [m]")
+    for depth in depths:
+        if not depth >= 0.0:
+            raise bad_value("depth", float(depth), "must be >= 0 m")
     if not include_friction:
         config = replace(config, friction=0.0)
     parameters = contact_parameters(surface, config, tool_radius, region)
@@ -403,10 +409,6 @@ def static_normal_forces(
             region=region,
         )
 
-    depths = np.atleast_1d(np.asarray(depths, dtype=float))
-    for depth in depths:
-        if not depth >= 0.0:
-            raise bad_value("depth", float(depth), "must be >= 0 m")
     probe = _build_probe(surface, config, tool_radius, depths[0], register, at)
     forces = []
     for depth in depths:
