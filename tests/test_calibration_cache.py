@@ -29,13 +29,15 @@ def _shape(mesh=MESH, depth=0.002):
 
 
 def test_a_stored_shape_is_the_measured_one(shape_cache, monkeypatch):
-    measured = calibration._measure_hydroelastic_shape(SURFACE, TOOL_SPHERE_RADIUS, 0.002, MESH)
+    measured = calibration._measure_hydroelastic_shapes(SURFACE, TOOL_SPHERE_RADIUS, [0.002], MESH)[
+        0
+    ]
     assert _shape() == measured and len(list(shape_cache.glob("*.json"))) == 1
 
     def fail(*args):
         raise AssertionError("measured again")
 
-    monkeypatch.setattr(calibration, "_measure_hydroelastic_shape", fail)
+    monkeypatch.setattr(calibration, "_measure_hydroelastic_shapes", fail)
     assert _shape() == measured  # from the file
 
 
@@ -100,7 +102,9 @@ def test_moduli_at_many_depths_are_each_depths_own_and_share_the_cache(shape_cac
     ]
     assert many.tolist() == alone
     fresh = [
-        1.0e4 * d / calibration._measure_hydroelastic_shape(SURFACE, TOOL_SPHERE_RADIUS, d, MESH)[0]
+        1.0e4
+        * d
+        / calibration._measure_hydroelastic_shapes(SURFACE, TOOL_SPHERE_RADIUS, [d], MESH)[0][0]
         for d in depths
     ]
     assert many.tolist() == fresh  # each its own fresh probe's, bit for bit

@@ -460,23 +460,23 @@ def _cmd_reproduce(args) -> int:
         raise bad_value("--fresh", "given", "not with --report-only, which runs no case")
     executor = _executor(args)
     registry = studies()
-    expected = [s.typical_seconds[1 if args.quick else 0] for s in registry.values()]
+    expected = {n: s.typical_seconds[1 if args.quick else 0] for n, s in registry.items()}
     if not args.report_only:
         print(
             f"reproduce: {len(registry)} studies{' (quick)' if args.quick else ''}, about "
-            f"{_clock(sum(expected))} on a 2-core machine",
+            f"{_clock(sum(expected.values()))} on a 2-core machine",
             flush=True,
         )
     begin = time.perf_counter()
     prefetched, incomplete = (
         (set(), set()) if args.report_only else _prefetch_cases(registry, args, executor)
     )
-    pooled = [] if args.report_only else _poolable(registry, prefetched - incomplete, args.quick)
+    pooled = [] if args.report_only else _poolable(registry, prefetched - incomplete, expected)
     own = [name for name in registry if name not in pooled]
     summaries = {}
     for k, name in enumerate(own):
         study = registry[name]
-        left = sum(registry[n].typical_seconds[1 if args.quick else 0] for n in own[k:])
+        left = sum(expected[n] for n in own[k:])
         print(f"reproduce: {name} ({k + 1}/{len(own)}; about {_clock(left)} to go) ...", flush=True)
         start, note = time.perf_counter(), ""
         try:
@@ -514,8 +514,9 @@ def _cmd_reproduce(args) -> int:
     return 1 if failures else 0
 
 
-def _poolable(registry: dict, cached: set[str], quick: bool) -> list[str]:
-    """The studies `reproduce` writes on a pool (`workbench.study_pool`), costliest first:
+def _poolable(registry: dict, cached: set[str], expected: dict[str, float]) -> list[str]:
+    """The studies `reproduce` writes on a pool (`workbench.study_pool`), costliest first
+    by their `expected` seconds:
     those whose cases are all in the cache now (or that declare none) and whose `run` a
     worker can import. A study with a failed case runs in this process, its sweep on the
     user's executor, each case isolated in its worker."""
@@ -526,7 +527,7 @@ def _poolable(registry: dict, cached: set[str], quick: bool) -> list[str]:
         for name, study in registry.items()
         if (name in cached or study.cases is None) and importable_name(study.run)
     ]
-    return sorted(names, key=lambda n: -registry[n].typical_seconds[1 if quick else 0])
+    return sorted(names, key=lambda n: -expected[n])
 
 
 def _write_pooled(registry: dict, names: list[str], args, prefetched: set, failures: dict) -> dict:

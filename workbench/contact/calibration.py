@@ -168,13 +168,25 @@ def _cached_hydroelastic_shape(
     """The shape from the calibration cache on disk, else measured and stored there: a
     sweep's every hydroelastic case needs it, and measuring it builds the tissue mesh a second
     time (the zSurface slab: ~15 s)."""
-    path = _shape_cache_path(surface, tool_radius, depth, mesh_fields)
-    stored = _read_shape(path)
-    if stored is not None:
-        return stored
-    shape = _measure_hydroelastic_shape(surface, tool_radius, depth, mesh_fields)
-    _write_shape(path, shape)
-    return shape
+    return _stored_shapes(surface, tool_radius, [depth], mesh_fields)[0]
+
+
+def _stored_shapes(
+    surface: Surface, tool_radius: float, depths: list[float], mesh_fields: tuple
+) -> list[tuple[float, float]]:
+    """The shapes at `depths` from the calibration cache on disk; those it lacks measured on
+    one probe (one tissue mesh built) and stored."""
+    paths = [_shape_cache_path(surface, tool_radius, d, mesh_fields) for d in depths]
+    shapes = [_read_shape(path) for path in paths]
+    missing = [k for k, shape in enumerate(shapes) if shape is None]
+    if missing:
+        measured = _measure_hydroelastic_shapes(
+            surface, tool_radius, [depths[k] for k in missing], mesh_fields
+        )
+        for k, shape in zip(missing, measured):
+            _write_shape(paths[k], shape)
+            shapes[k] = shape
+    return shapes
 
 
 def _shape_cache_path(surface, tool_radius: float, depth: float, mesh_fields: tuple) -> Path:
@@ -216,12 +228,6 @@ def _write_shape(path: Path, shape: tuple[float, float]) -> None:
     except OSError:
         with contextlib.suppress(OSError):
             temp.unlink()
-
-
-def _measure_hydroelastic_shape(
-    surface: Surface, tool_radius: float, depth: float, mesh_fields: tuple
-) -> tuple[float, float]:
-    return _measure_hydroelastic_shapes(surface, tool_radius, [depth], mesh_fields)[0]
 
 
 def _measure_hydroelastic_shapes(
@@ -282,16 +288,7 @@ def calibrate_hydroelastic_moduli(
     config = ContactConfig() if config is None else config
     mesh_fields = tuple(getattr(config, name) for name in _MESH_FIELDS)
     depths = [float(d) for d in depths]
-    paths = [_shape_cache_path(surface, float(tool_radius), d, mesh_fields) for d in depths]
-    shapes = [_read_shape(path) for path in paths]
-    missing = [k for k, shape in enumerate(shapes) if shape is None]
-    if missing:
-        measured = _measure_hydroelastic_shapes(
-            surface, float(tool_radius), [depths[k] for k in missing], mesh_fields
-        )
-        for k, shape in zip(missing, measured):
-            _write_shape(paths[k], shape)
-            shapes[k] = shape
+    shapes = _stored_shapes(surface, float(tool_radius), depths, mesh_fields)
     return np.array([stiffness * d / shape[0] for d, shape in zip(depths, shapes)])
 
 
